@@ -1,0 +1,1 @@
+"""Benchmarks and measurements that print figures (not tests: nothing here asserts)."""

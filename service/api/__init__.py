@@ -1,0 +1,1 @@
+"""The HTTP layer: schemas, error mapping, routes. All maths is delegated to service.core."""

@@ -1,0 +1,146 @@
+"""Request rotations -> quaternions (vectorised per type) and quaternions -> requested outputs.
+
+This is where the request's conventions meet the core: units, the row/column switch (passed to the
+core, which makes it), and handedness. Input rotations are converted to the *output* coordinate
+system at once (q -> S q S mirrors z), so everything computed afterwards is already in it.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from ..config import Settings
+from ..core import axis_angle, euler, handedness, matrix, quaternion
+from ..core._arrays import Array
+from ..core.errors import RotationError
+from .conventions import Conventions
+from .errors import Loc, limit_exceeded, located
+from .schemas import (
+    AxisAngleIn,
+    CardanIn,
+    EulerIn,
+    MatrixIn,
+    OutputForm,
+    QuaternionIn,
+    RotationIn,
+    RotationVectorIn,
+)
+
+
+def _group_quaternions(
+    kind: type, items: list[Any], conv: Conventions, settings: Settings
+) -> Array:
+    """Quaternions of rotations that all have the same type (and Euler sequence/frame, or
+    orthonormalize flag), in one vectorised call."""
+    if kind is CardanIn:
+        return euler.cardan_to_quaternion(conv.angle_in([r.angles for r in items]))
+    if kind is EulerIn:
+        first = items[0]
+        return euler.to_quaternion(
+            conv.angle_in([r.angles for r in items]), first.sequence, first.frame
+        )
+    if kind is AxisAngleIn:
+        return axis_angle.to_quaternion(
+            [r.axis for r in items], conv.angle_in([r.angle for r in items])
+        )
+    if kind is RotationVectorIn:
+        return axis_angle.rotvec_to_quaternion(conv.angle_in([r.vector for r in items]))
+    if kind is QuaternionIn:
+        return quaternion.normalize([(r.w, r.x, r.y, r.z) for r in items])
+    if kind is MatrixIn:
+        M = matrix.check(
+            [r.matrix for r in items],
+            tolerance=settings.matrix_tolerance,
+            orthonormalize=items[0].orthonormalize,
+        )
+        return matrix.to_quaternion(M, vectors=conv.vectors)
+    raise TypeError(f"unknown rotation type {kind}")  # pragma: no cover - schema forbids it
+
+
+def _group_key(rotation: RotationIn) -> tuple[Any, ...]:
+    if isinstance(rotation, EulerIn):
+        return (EulerIn, rotation.sequence, rotation.frame)
+    if isinstance(rotation, MatrixIn):
+        return (MatrixIn, rotation.orthonormalize)
+    return (type(rotation),)
+
+
+def to_quaternions(
+    rotations: Sequence[RotationIn], locs: Sequence[Loc], conv: Conventions, settings: Settings
+) -> Array:
+    """Unit quaternions (n, 4) of request rotations, in the output handedness.
+
+    ``locs[i]`` is the JSON path of ``rotations[i]``; a domain error is reported there.
+    """
+    groups: dict[tuple[Any, ...], list[int]] = defaultdict(list)
+    for i, rotation in enumerate(rotations):
+        groups[_group_key(rotation)].append(i)
+    q = np.empty((len(rotations), 4))
+    for key, members in groups.items():
+        try:
+            q[members] = _group_quaternions(key[0], [rotations[i] for i in members], conv, settings)
+        except RotationError as exc:
+            at = locs[members[exc.index[0]]] if exc.index else locs[members[0]]
+            field = () if exc.field in (None, "quaternion") else (exc.field,)
+            raise located(exc, (*at, *field)) from None
+    return handedness.mirror_quaternion(q) if conv.mirrored else q
+
+
+def to_quaternion(rotation: RotationIn, loc: Loc, conv: Conventions, settings: Settings) -> Array:
+    """Unit quaternion (4,) of one request rotation, in the output handedness."""
+    q: Array = to_quaternions([rotation], [loc], conv, settings)[0]
+    return q
+
+
+def check_count(count: int, limit: int, loc: Loc, what: str) -> None:
+    """413 before any work when a request holds more items than the settings allow."""
+    if count > limit:
+        raise limit_exceeded(loc, what, count, limit)
+
+
+def points_in(points: Sequence[Sequence[float]], conv: Conventions) -> Array:
+    """Request points as an (n, 3) array in the output handedness."""
+    p: Array = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    return handedness.mirror_points(p) if conv.mirrored else p
+
+
+def render(q: Array, conv: Conventions, forms: Sequence[OutputForm]) -> list[dict[str, Any]]:
+    """Requested output forms of unit quaternions (n, 4), one dict per rotation."""
+    q = quaternion.canonical(q)
+    columns: dict[str, list[Any]] = {}
+    if "quaternion" in forms:
+        columns["quaternion"] = [dict(zip("wxyz", row, strict=True)) for row in q.tolist()]
+    if "matrix" in forms:
+        columns["matrix"] = matrix.from_quaternion(q, vectors=conv.vectors).tolist()
+    if "cardan" in forms:
+        angles, lock = euler.quaternion_to_cardan(q)
+        columns["cardan"] = [
+            {"angles": a, "gimbal_lock": g}
+            for a, g in zip(conv.angle_out(angles).tolist(), lock.tolist(), strict=True)
+        ]
+    if "euler" in forms:
+        angles, lock = euler.from_quaternion(q, conv.euler_sequence, conv.euler_frame)
+        spec = {"sequence": conv.euler_sequence, "frame": conv.euler_frame}
+        columns["euler"] = [
+            {**spec, "angles": a, "gimbal_lock": g}
+            for a, g in zip(conv.angle_out(angles).tolist(), lock.tolist(), strict=True)
+        ]
+    if "axis_angle" in forms:
+        axis, angle = axis_angle.from_quaternion(q)
+        columns["axis_angle"] = [
+            {"axis": a, "angle": t}
+            for a, t in zip(axis.tolist(), conv.angle_out(angle).tolist(), strict=True)
+        ]
+    if "rotation_vector" in forms:
+        columns["rotation_vector"] = conv.angle_out(axis_angle.quaternion_to_rotvec(q)).tolist()
+    names = list(columns)
+    return [dict(zip(names, values, strict=True)) for values in zip(*columns.values(), strict=True)]
+
+
+def render_one(q: Array, conv: Conventions, forms: Sequence[OutputForm]) -> dict[str, Any]:
+    """Requested output forms of one unit quaternion (4,)."""
+    return render(q[None, :], conv, forms)[0]

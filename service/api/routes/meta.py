@@ -1,0 +1,35 @@
+"""Health and the documentation of problem types."""
+
+from __future__ import annotations
+
+from fastapi import APIRouter
+
+from ..errors import PROBLEM_TYPES, ApiError
+from ..schemas import HealthResponse, ProblemType
+
+router = APIRouter(tags=["service"])
+
+
+@router.get(
+    "/healthz",
+    summary="Liveness and readiness",
+    description='200 with `{"status": "ok"}` when the process can serve requests.',
+    response_model=HealthResponse,
+)
+async def healthz() -> HealthResponse:
+    return HealthResponse(status="ok")
+
+
+@router.get(
+    "/problems/{code}",
+    summary="Describe a problem type",
+    description="The `type` of every error response is `/problems/<code>`; this explains it.",
+    response_model=ProblemType,
+)
+async def problem_type(code: str) -> ProblemType:
+    if code not in PROBLEM_TYPES:
+        raise ApiError("not-found", f"no problem type {code!r}")
+    status, title, description = PROBLEM_TYPES[code]
+    return ProblemType(
+        type=f"/problems/{code}", status=status, title=title, description=description
+    )

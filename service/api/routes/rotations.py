@@ -1,0 +1,191 @@
+"""Conversions, composition, relative rotations and rotating points."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from fastapi import APIRouter
+
+from ...config import Settings
+from ...core import quaternion
+from ..conventions import resolve
+from ..operations import operation
+from ..rotations import check_count, points_in, render, render_one, to_quaternion, to_quaternions
+from ..schemas import (
+    ComposeRequest,
+    ComposeResponse,
+    ConvertBatchRequest,
+    ConvertBatchResponse,
+    ConvertBody,
+    ConvertResponse,
+    RelativeRequest,
+    RelativeResponse,
+    RotateRequest,
+    RotateResponse,
+)
+
+router = APIRouter(tags=["rotations"])
+
+CONVENTIONS_DOC = """
+**Conventions.** Angles are radians unless `"unit": "deg"`. Matrices are written in the
+`vectors` convention: `row` (default, the design document's v' = v M) or `column` (v' = M v);
+the two are transposes. Inputs are in `handedness` (default `left`), outputs in
+`output_handedness` (default: the same); switching mirrors z. `preset` fills in all three and
+the Euler output sequence (`dxlib` default, `directx`, `opengl`, `scipy`, `ros`); explicit
+fields win. Quaternions are named (w, x, y, z), scalar first, Hamilton product; outputs have
+w >= 0. `cardan` is X, then Y, then Z about the fixed axes (v' = v Rx Ry Rz). The response
+echoes the resolved `conventions`.
+"""
+
+
+@operation(
+    router,
+    "/convert",
+    request=ConvertBody,
+    response=ConvertResponse | ConvertBatchResponse,
+    summary="Convert rotations between representations",
+    description="Convert one rotation (`rotation`) or a batch (`rotations`) into every form "
+    "listed in `to` (default all: quaternion, matrix, cardan, euler, axis_angle, "
+    "rotation_vector). Gimbal lock in Cardan/Euler outputs is flagged, not guessed: the third "
+    "angle is then 0.\n" + CONVENTIONS_DOC,
+    examples={
+        "cardan-to-all": {
+            "summary": "Cardan angles (the design document's default) to every form",
+            "value": {"rotation": {"type": "cardan", "angles": [0.1, 0.2, 0.3]}},
+        },
+        "quaternion-to-matrix": {
+            "summary": "A quaternion to a column-convention, right-handed matrix (scipy's)",
+            "value": {
+                "preset": "scipy",
+                "rotation": {"type": "quaternion", "w": 0.9239, "x": 0, "y": 0, "z": 0.3827},
+                "to": ["matrix"],
+            },
+        },
+        "batch-degrees": {
+            "summary": "A batch, in degrees, to ZYX intrinsic (yaw-pitch-roll) angles",
+            "value": {
+                "unit": "deg",
+                "euler": {"sequence": "zyx", "frame": "intrinsic"},
+                "to": ["euler", "quaternion"],
+                "rotations": [
+                    {"type": "axis_angle", "axis": [0, 0, 1], "angle": 90},
+                    {
+                        "type": "euler",
+                        "sequence": "zxy",
+                        "frame": "extrinsic",
+                        "angles": [10, 20, 30],
+                    },
+                ],
+            },
+        },
+    },
+)
+def convert(body: Any, settings: Settings) -> dict[str, Any]:
+    conv = resolve(body)
+    if isinstance(body, ConvertBatchRequest):
+        check_count(len(body.rotations), settings.max_rotations, ("body", "rotations"), "rotations")
+        locs = [("body", "rotations", i) for i in range(len(body.rotations))]
+        q = to_quaternions(body.rotations, locs, conv, settings)
+        return {"rotations": render(q, conv, body.to), "conventions": conv.echo()}
+    q1 = to_quaternion(body.rotation, ("body", "rotation"), conv, settings)
+    return {"rotation": render_one(q1, conv, body.to), "conventions": conv.echo()}
+
+
+@operation(
+    router,
+    "/rotate",
+    request=RotateRequest,
+    response=RotateResponse,
+    summary="Rotate points",
+    description="Apply one rotation to every point: v' = v R in row convention, v' = R v in "
+    "column convention. The points come out the same whichever `vectors` convention the "
+    "rotation's matrix was written in. Points are read in `handedness` and returned in "
+    "`output_handedness`.\n" + CONVENTIONS_DOC,
+    examples={
+        "quarter-turn-about-z": {
+            "summary": "90° about Z turns (1, 0, 0) into (0, 1, 0)",
+            "value": {
+                "unit": "deg",
+                "rotation": {"type": "axis_angle", "axis": [0, 0, 1], "angle": 90},
+                "points": [[1, 0, 0], [0, 0, 1]],
+            },
+        },
+    },
+)
+def rotate(body: RotateRequest, settings: Settings) -> dict[str, Any]:
+    check_count(len(body.points), settings.max_points, ("body", "points"), "points")
+    conv = resolve(body)
+    q = to_quaternion(body.rotation, ("body", "rotation"), conv, settings)
+    points = quaternion.apply(q, points_in(body.points, conv))
+    return {"points": points, "conventions": conv.echo()}
+
+
+@operation(
+    router,
+    "/compose",
+    request=ComposeRequest,
+    response=ComposeResponse,
+    summary="Compose rotations in application order",
+    description="The single rotation equal to applying `rotations[0]` first, then "
+    "`rotations[1]`, and so on. With `frame: world` (default) each turns about the fixed axes: "
+    "q = qₙ ⋯ q₂ q₁, and the row matrix is R₁ R₂ ⋯ Rₙ (column: Rₙ ⋯ R₁). With `frame: body` "
+    "each turns about the axes moved by the previous ones: q = q₁ q₂ ⋯ qₙ.\n" + CONVENTIONS_DOC,
+    examples={
+        "cardan-by-parts": {
+            "summary": "X by 0.1, then Y by 0.2, then Z by 0.3 equals cardan (0.1, 0.2, 0.3)",
+            "value": {
+                "rotations": [
+                    {"type": "axis_angle", "axis": [1, 0, 0], "angle": 0.1},
+                    {"type": "axis_angle", "axis": [0, 1, 0], "angle": 0.2},
+                    {"type": "axis_angle", "axis": [0, 0, 1], "angle": 0.3},
+                ],
+                "to": ["cardan", "quaternion"],
+            },
+        },
+    },
+)
+def compose(body: ComposeRequest, settings: Settings) -> dict[str, Any]:
+    check_count(len(body.rotations), settings.max_rotations, ("body", "rotations"), "rotations")
+    conv = resolve(body)
+    locs = [("body", "rotations", i) for i in range(len(body.rotations))]
+    q = quaternion.compose(to_quaternions(body.rotations, locs, conv, settings), body.frame)
+    return {
+        "rotation": render_one(q, conv, body.to),
+        "frame": body.frame,
+        "conventions": conv.echo(),
+    }
+
+
+@operation(
+    router,
+    "/relative",
+    request=RelativeRequest,
+    response=RelativeResponse,
+    summary="Relative rotation and angle between two orientations",
+    description="The rotation that carries `start` to `end`, and its angle (the geodesic "
+    "distance between the two orientations, in [0, π]). With `frame: world` (default) it turns "
+    "about the world axes after `start` (q = q_end q̄_start); with `frame: body` about start's "
+    "own axes (q = q̄_start q_end). The angle is the same in both.\n" + CONVENTIONS_DOC,
+    examples={
+        "yaw-difference": {
+            "summary": "From yaw 10° to yaw 40°: 30° about Z",
+            "value": {
+                "unit": "deg",
+                "start": {"type": "cardan", "angles": [0, 0, 10]},
+                "end": {"type": "cardan", "angles": [0, 0, 40]},
+                "to": ["axis_angle"],
+            },
+        },
+    },
+)
+def relative(body: RelativeRequest, settings: Settings) -> dict[str, Any]:
+    conv = resolve(body)
+    q = to_quaternions([body.start, body.end], [("body", "start"), ("body", "end")], conv, settings)
+    r = quaternion.relative(q[0], q[1], body.frame)
+    angle = conv.angle_out(quaternion.angle_between(q[0], q[1]))
+    return {
+        "rotation": render_one(r, conv, body.to),
+        "angle": float(angle),
+        "frame": body.frame,
+        "conventions": conv.echo(),
+    }

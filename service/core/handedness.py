@@ -1,0 +1,48 @@
+"""Left-handed <-> right-handed coordinates (CONVENTIONS.md section 1).
+
+Switching handedness mirrors z: a point (x, y, z) becomes (x, y, −z) and a rotation R becomes
+S R S with S = diag(1, 1, −1). Every function here is its own inverse, so the same call converts
+in either direction.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._arrays import Array
+from .euler import check_sequence
+
+_MIRROR_POINT = np.array([1.0, 1.0, -1.0])
+_MIRROR_QUATERNION = np.array([1.0, -1.0, -1.0, 1.0])
+_S = np.diag(_MIRROR_POINT)
+
+
+def mirror_points(points: Array) -> Array:
+    """(x, y, z) -> (x, y, −z); shape (..., 3). Also right for translations."""
+    result: Array = points * _MIRROR_POINT
+    return result
+
+
+def mirror_quaternion(q: Array) -> Array:
+    """(w, x, y, z) -> (w, −x, −y, z); shape (..., 4)."""
+    result: Array = q * _MIRROR_QUATERNION
+    return result
+
+
+def mirror_matrix(R: Array) -> Array:
+    """R -> S R S with S = diag(1, 1, −1); either vector convention, shape (..., 3, 3)."""
+    result: Array = _S @ R @ _S
+    return result
+
+
+def mirror_axis_angle(axis: Array, angle: Array) -> tuple[Array, Array]:
+    """(axis (x, y, z), θ) -> (axis (−x, −y, z), θ). Rotation vectors use the same rule."""
+    mirrored: Array = axis * _MIRROR_QUATERNION[1:]
+    return mirrored, angle
+
+
+def mirror_euler(angles: Array, sequence: str) -> Array:
+    """Angles about x and y change sign, angles about z keep theirs (any sequence and frame)."""
+    axes = check_sequence(sequence, "extrinsic")
+    result: Array = angles * np.array([-1.0 if a < 2 else 1.0 for a in axes])
+    return result

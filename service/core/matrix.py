@@ -1,0 +1,206 @@
+"""3x3 rotation matrices in row (v' = v M) or column (v' = M v) convention.
+
+The two matrices of one rotation are transposes of each other (CONVENTIONS.md section 2). Every
+function here takes the convention as a required keyword, ``vectors="row"`` or
+``vectors="column"``, so no caller can leave it to guesswork; internally the maths is written
+once, in column form.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+import numpy as np
+
+from ._arrays import Array, as_array
+from .errors import (
+    ImproperRotationError,
+    NotOrthogonalError,
+    SingularMatrixError,
+    first_index,
+)
+
+Vectors = Literal["row", "column"]
+
+#: Largest accepted max |RᵀR − I| for an input rotation matrix (and |det R − 1| follows).
+#: Looser than float64 rounding so that matrices printed with 7 significant digits, or computed
+#: in float32, are accepted; anything further off must ask for ``orthonormalize``.
+DEFAULT_TOLERANCE = 1e-6
+
+# |det M| below this fraction of (max |entry|)³ means M flattens space: no rotation is near it.
+_SINGULAR = 1e-9
+
+
+def to_column(R: Array, vectors: Vectors) -> Array:
+    """Matrices written in ``vectors`` convention, rewritten in column convention.
+
+    This and :func:`from_column` are the one place where the row/column switch is made: a row
+    matrix is the transpose of the column matrix of the same rotation.
+    """
+    if vectors == "row":
+        return np.swapaxes(R, -1, -2)
+    if vectors == "column":
+        return R
+    raise ValueError(f"vectors must be 'row' or 'column', not {vectors!r}")
+
+
+def from_column(R: Array, vectors: Vectors) -> Array:
+    """Column-convention matrices rewritten in ``vectors`` convention."""
+    return to_column(R, vectors)  # the transpose is its own inverse
+
+
+def from_quaternion(q: Array, *, vectors: Vectors) -> Array:
+    """Rotation matrices of unit quaternions (w, x, y, z).
+
+    Parameters
+    ----------
+    q : ndarray, shape (..., 4)
+        Unit quaternions.
+    vectors : {"row", "column"}
+        Convention of the returned matrices.
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+    """
+    w, x, y, z = np.moveaxis(q, -1, 0)
+    xx, yy, zz = x * x, y * y, z * z
+    xy, xz, yz = x * y, x * z, y * z
+    wx, wy, wz = w * x, w * y, w * z
+    R = np.stack(
+        [
+            np.stack([1 - 2 * (yy + zz), 2 * (xy - wz), 2 * (xz + wy)], axis=-1),
+            np.stack([2 * (xy + wz), 1 - 2 * (xx + zz), 2 * (yz - wx)], axis=-1),
+            np.stack([2 * (xz - wy), 2 * (yz + wx), 1 - 2 * (xx + yy)], axis=-1),
+        ],
+        axis=-2,
+    )
+    return from_column(R, vectors)
+
+
+def to_quaternion(R: Array, *, vectors: Vectors) -> Array:
+    """Unit quaternions of proper rotation matrices (not re-validated; see :func:`check`).
+
+    Uses the branch on the largest of (R00, R11, R22, trace) so that the divisor is never small
+    (Shepperd 1978; Markley, "Unit quaternion from rotation matrix", JGCD 31(2), 2008), as scipy
+    does. The sign is not canonicalised.
+
+    Parameters
+    ----------
+    R : ndarray, shape (..., 3, 3)
+    vectors : {"row", "column"}
+        Convention of ``R``.
+
+    Returns
+    -------
+    ndarray, shape (..., 4)
+    """
+    M = to_column(R, vectors)
+    m00, m11, m22 = M[..., 0, 0], M[..., 1, 1], M[..., 2, 2]
+    trace = m00 + m11 + m22
+    choice = np.argmax(np.stack([m00, m11, m22, trace], axis=-1), axis=-1)
+    s01, s02, s12 = (
+        M[..., 0, 1] + M[..., 1, 0],
+        M[..., 0, 2] + M[..., 2, 0],
+        M[..., 1, 2] + M[..., 2, 1],
+    )
+    d10, d02, d21 = (
+        M[..., 1, 0] - M[..., 0, 1],
+        M[..., 0, 2] - M[..., 2, 0],
+        M[..., 2, 1] - M[..., 1, 2],
+    )
+    candidates = np.stack(
+        [
+            np.stack([d21, 1 - trace + 2 * m00, s01, s02], axis=-1),  # x largest
+            np.stack([d02, s01, 1 - trace + 2 * m11, s12], axis=-1),  # y largest
+            np.stack([d10, s02, s12, 1 - trace + 2 * m22], axis=-1),  # z largest
+            np.stack([1 + trace, d21, d02, d10], axis=-1),  # w largest
+        ],
+        axis=-2,
+    )
+    q = np.take_along_axis(candidates, choice[..., None, None], axis=-2)[..., 0, :]
+    result: Array = q / np.sqrt(np.sum(q * q, axis=-1))[..., None]
+    return result
+
+
+def orthogonality_error(R: Array) -> Array:
+    """max |RᵀR − I| per matrix (the same for either convention)."""
+    gram = np.swapaxes(R, -1, -2) @ R
+    err: Array = np.max(np.abs(gram - np.eye(3)), axis=(-2, -1))
+    return err
+
+
+def nearest_rotation(M: Array) -> Array:
+    """The proper rotation closest to M in the Frobenius norm: U diag(1, 1, det(U Vᵀ)) Vᵀ from the
+    SVD M = U S Vᵀ (the orthogonal Procrustes solution; Higham 1989). Convention-independent."""
+    U, _, Vt = np.linalg.svd(M)
+    d = np.sign(np.linalg.det(U @ Vt))
+    U = U.copy()
+    U[..., :, 2] *= d[..., None]
+    result: Array = U @ Vt
+    return result
+
+
+def check(
+    R: Any,
+    *,
+    tolerance: float = DEFAULT_TOLERANCE,
+    orthonormalize: bool = False,
+    name: str = "matrix",
+) -> Array:
+    """Validate 3x3 rotation matrices (either convention: the checks are transpose-invariant).
+
+    A matrix passes when it is finite, max |RᵀR − I| <= ``tolerance`` and det R > 0. With
+    ``orthonormalize=True`` a matrix further off is replaced by its nearest proper rotation,
+    but only if it is non-singular with positive determinant: a reflection or a flattening
+    matrix is never silently turned into a rotation.
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+        The matrices (nearest rotations where orthonormalised).
+
+    Raises
+    ------
+    NonFiniteError, ShapeError
+        Non-finite entries or a wrong shape.
+    SingularMatrixError
+        |det R| is negligible against the size of the entries.
+    ImproperRotationError
+        det R < 0 (a reflection, e.g. a left/right-handed mix-up).
+    NotOrthogonalError
+        Off by more than ``tolerance`` and ``orthonormalize`` is false.
+    """
+    M = as_array(R, (3, 3), name)
+    det = np.linalg.det(M)
+    err = orthogonality_error(M)
+    scale = np.max(np.abs(M), axis=(-2, -1))
+    singular = np.abs(det) <= _SINGULAR * scale**3
+    if singular.any():
+        index = first_index(singular)
+        raise SingularMatrixError(
+            f"{name} is singular (determinant {float(det[index]):.3g})",
+            field=name,
+            index=index,
+        )
+    if (det < 0).any():
+        index = first_index(det < 0)
+        raise ImproperRotationError(
+            f"{name} has determinant {float(det[index]):.6g} < 0: it is a reflection, not a "
+            f"rotation (mixed-up handedness?)",
+            field=name,
+            index=index,
+        )
+    off = err > tolerance
+    if off.any():
+        if not orthonormalize:
+            index = first_index(off)
+            raise NotOrthogonalError(
+                f"{name} is not orthonormal: max |RᵀR − I| = {float(err[index]):.3g} exceeds "
+                f'the tolerance {tolerance:g}; send "orthonormalize": true for the nearest '
+                f"rotation",
+                field=name,
+                index=index,
+            )
+        M = np.where(off[..., None, None], nearest_rotation(M), M)
+    return M

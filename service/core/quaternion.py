@@ -1,0 +1,161 @@
+"""Quaternions (w, x, y, z), scalar first: the hub every other representation converts through.
+
+Conventions (CONVENTIONS.md section 4): q = w + ix + jy + kz with Hamilton's rules (ij = k); a unit
+quaternion rotates a vector v as (0; v') = q (0; v) q̄; "first p, then q" is the product q p; q and
+-q are the same rotation. Every function takes arrays whose last axis has length 4 and any number
+of leading batch axes, which broadcast like NumPy operands.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+import numpy as np
+
+from . import matrix
+from ._arrays import Array, as_array, safe_norm, unit
+
+Frame = Literal["world", "body"]
+
+
+def normalize(q: Any) -> Array:
+    """Validate and scale quaternions to unit length.
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 4)
+        (w, x, y, z), any non-zero finite length.
+
+    Returns
+    -------
+    ndarray, shape (..., 4)
+        Unit quaternions (the sign is kept; see :func:`canonical`).
+
+    Raises
+    ------
+    NonFiniteError, ShapeError, ZeroNormError
+        For non-finite components, a wrong shape, or components that are all zero or subnormal.
+    """
+    return unit(as_array(q, (4,), "quaternion"), "quaternion")
+
+
+def norm(q: Array) -> Array:
+    """|q| = sqrt(w² + x² + y² + z²) over the last axis, without overflow or underflow."""
+    return safe_norm(q)
+
+
+def multiply(p: Array, q: Array) -> Array:
+    """Hamilton product p q: (pw qw − pv·qv; pw qv + qw pv + pv × qv). Shapes (..., 4)."""
+    pw, px, py, pz = np.moveaxis(p, -1, 0)
+    qw, qx, qy, qz = np.moveaxis(q, -1, 0)
+    return np.stack(
+        [
+            pw * qw - px * qx - py * qy - pz * qz,
+            pw * qx + px * qw + py * qz - pz * qy,
+            pw * qy + py * qw + pz * qx - px * qz,
+            pw * qz + pz * qw + px * qy - py * qx,
+        ],
+        axis=-1,
+    )
+
+
+def conjugate(q: Array) -> Array:
+    """q̄ = (w; −x, −y, −z)."""
+    result: Array = q * np.array([1.0, -1.0, -1.0, -1.0])
+    return result
+
+
+def inverse(q: Array) -> Array:
+    """q⁻¹ = q̄ / |q|²; for unit quaternions this is the conjugate, the inverse rotation."""
+    n = norm(q)
+    return conjugate(q) / n[..., None] / n[..., None]
+
+
+def canonical(q: Array) -> Array:
+    """Pick the sign of each quaternion so that w > 0, or w = 0 and the first non-zero of
+    x, y, z is positive. q and −q are one rotation; this makes outputs unique."""
+    w, x, y, z = np.moveaxis(q, -1, 0)
+    flip = (w < 0) | ((w == 0) & ((x < 0) | ((x == 0) & ((y < 0) | ((y == 0) & (z < 0))))))
+    return np.where(flip[..., None], -q, q)
+
+
+def identity(shape: tuple[int, ...] = ()) -> Array:
+    """Identity quaternions (1; 0 0 0) of batch shape ``shape``."""
+    q = np.zeros((*shape, 4))
+    q[..., 0] = 1.0
+    return q
+
+
+def apply(q: Array, points: Array) -> Array:
+    """Rotate points by unit quaternions: v' = q v q̄.
+
+    Parameters
+    ----------
+    q : ndarray, shape (4,) or (..., 4)
+        Unit quaternions.
+    points : ndarray, shape (..., 3)
+        Points; a single quaternion rotates every point, otherwise the batch axes broadcast.
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+    """
+    if q.ndim == 1:
+        # One rotation for many points: a 3x3 product runs at memory bandwidth.
+        result: Array = points @ matrix.from_quaternion(q, vectors="row")
+        return result
+    # t = 2 u × v; v' = v + w t + u × t  (the sandwich product without forming q v q̄)
+    u = q[..., 1:]
+    t = 2.0 * np.cross(u, points)
+    return points + q[..., :1] * t + np.cross(u, t)
+
+
+def compose(qs: Array, frame: Frame = "world") -> Array:
+    """Compose rotations along axis −2, the first one applied first.
+
+    Parameters
+    ----------
+    qs : ndarray, shape (..., n, 4)
+        n >= 1 unit quaternions per batch item, in application order.
+    frame : {"world", "body"}
+        ``"world"``: each rotation turns about the fixed world axes, so the result is
+        qₙ ⋯ q₂ q₁. ``"body"``: each rotation turns about the axes already moved by the previous
+        ones (intrinsic), so the result is q₁ q₂ ⋯ qₙ.
+
+    Returns
+    -------
+    ndarray, shape (..., 4)
+        Unit quaternions (renormalised once at the end).
+    """
+    if qs.shape[-2] < 1:
+        raise ValueError("compose needs at least one rotation")
+    q = qs if frame == "world" else qs[..., ::-1, :]
+    # Pairwise tree reduction: log2(n) vectorised products instead of a loop over rotations.
+    while q.shape[-2] > 1:
+        even = q.shape[-2] - q.shape[-2] % 2
+        pairs = multiply(q[..., 1:even:2, :], q[..., 0:even:2, :])
+        q = np.concatenate([pairs, q[..., even:, :]], axis=-2)
+    out = q[..., 0, :]
+    result: Array = out / norm(out)[..., None]
+    return result
+
+
+def relative(start: Array, end: Array, frame: Frame = "world") -> Array:
+    """The rotation r that carries orientation ``start`` to ``end`` (unit quaternions).
+
+    ``"world"``: r turns about the world axes after ``start`` (end = r start, r = end start̄);
+    ``"body"``: r turns about start's own axes (end = start r, r = start̄ end).
+    """
+    if frame == "world":
+        return multiply(end, conjugate(start))
+    return multiply(conjugate(start), end)
+
+
+def angle_between(p: Array, q: Array) -> Array:
+    """Geodesic angle in [0, π] between the rotations of unit quaternions p and q.
+
+    Uses 2·atan2(|v|, |w|) of p̄ q, which keeps full relative precision for tiny angles, unlike
+    2·acos(|p·q|).
+    """
+    r = multiply(conjugate(p), q)
+    return 2.0 * np.arctan2(safe_norm(r[..., 1:]), np.abs(r[..., 0]))

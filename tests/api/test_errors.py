@@ -1,0 +1,188 @@
+"""Every class of bad input gets a 4xx problem+json whose errors[].loc names the field."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import pytest
+from fastapi.testclient import TestClient
+
+from ..helpers import problem
+
+JSON = {"content-type": "application/json"}
+Q = '{"type": "quaternion", "w": %s, "x": 0, "y": 0, "z": 0}'
+
+
+def send(client: TestClient, raw: str | bytes, path: str = "/v1/convert") -> Any:
+    return client.post(path, content=raw, headers=JSON)
+
+
+@pytest.mark.parametrize(
+    ("value", "type_"),
+    [
+        ("NaN", "finite_number"),
+        ("Infinity", "finite_number"),
+        ("-Infinity", "finite_number"),
+        ("1e400", "finite_number"),
+        ("-1e400", "finite_number"),
+        ("9" * 400, "finite_number"),
+        ("true", "float_type"),
+        ('"1.0"', "float_type"),
+        ("null", "float_type"),
+        ("[1]", "float_type"),
+    ],
+)
+def test_non_numbers_and_non_finite_numbers_are_422(
+    client: TestClient, value: str, type_: str
+) -> None:
+    body = problem(send(client, '{"rotation": %s}' % (Q % value)), 422, "validation-error")
+    assert body["errors"][0]["loc"] == ["body", "rotation", "w"]
+    assert body["errors"][0]["type"] == type_
+
+
+def test_non_finite_inside_arrays_is_located(client: TestClient) -> None:
+    raw = (
+        '{"rotation": {"type": "cardan", "angles": [0, 0, 0]}, "points": [[1, 2, 3], [4, NaN, 6]]}'
+    )
+    body = problem(send(client, raw, "/v1/rotate"), 422, "validation-error")
+    assert body["errors"][0]["loc"] == ["body", "points", 1, 1]
+    raw = '{"rotation": {"type": "matrix", "matrix": [[1, 0, 0], [0, 1, 0], [0, 0, 1e999]]}}'
+    body = problem(send(client, raw), 422, "validation-error")
+    assert body["errors"][0]["loc"] == ["body", "rotation", "matrix", 2, 2]
+
+
+@pytest.mark.parametrize(
+    ("rotation", "loc", "type_"),
+    [
+        ({"type": "quaternion", "w": 1, "x": 0, "y": 0}, ["body", "rotation", "z"], "missing"),
+        ({"type": "quaternion", "w": 1, "x": 0, "y": 0, "z": 0, "v": 1},
+         ["body", "rotation", "v"], "extra_forbidden"),
+        ({"type": "spinor"}, ["body", "rotation"], "union_tag_invalid"),
+        ({"angles": [0, 0, 0]}, ["body", "rotation"], "union_tag_not_found"),
+        ({"type": "cardan", "angles": [0, 0]}, ["body", "rotation", "angles", 2], "missing"),
+        ({"type": "cardan", "angles": [0, 0, 0, 0]}, ["body", "rotation", "angles"], "too_long"),
+        ({"type": "euler", "sequence": "xxy", "frame": "extrinsic", "angles": [0, 0, 0]},
+         ["body", "rotation", "sequence"], "literal_error"),
+        ({"type": "euler", "sequence": "XYZ", "frame": "extrinsic", "angles": [0, 0, 0]},
+         ["body", "rotation", "sequence"], "literal_error"),
+        ({"type": "euler", "sequence": "xyz", "frame": "fixed", "angles": [0, 0, 0]},
+         ["body", "rotation", "frame"], "literal_error"),
+        ({"type": "matrix", "matrix": [[1, 0, 0], [0, 1, 0]]}, ["body", "rotation", "matrix", 2],
+         "missing"),
+        ({"type": "matrix", "matrix": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "orthonormalize": 1},
+         ["body", "rotation", "orthonormalize"], "bool_type"),
+    ],
+)  # fmt: skip
+def test_schema_violations_are_located(
+    client: TestClient, rotation: dict[str, Any], loc: list[Any], type_: str
+) -> None:
+    body = problem(client.post("/v1/convert", json={"rotation": rotation}), 422, "validation-error")
+    assert body["errors"][0]["loc"] == loc
+    assert body["errors"][0]["type"] == type_
+
+
+def test_tag_named_like_a_field_is_stripped_from_loc(client: TestClient) -> None:
+    # the "matrix" tag and the "matrix" field: the path is rotation.matrix.1.0, not matrix.matrix
+    rotation = {"type": "matrix", "matrix": [[1, 0, 0], ["x", 1, 0], [0, 0, 1]]}
+    body = problem(client.post("/v1/convert", json={"rotations": [rotation]}), 422,
+                   "validation-error")  # fmt: skip
+    assert body["errors"][0]["loc"] == ["body", "rotations", 0, "matrix", 1, 0]
+
+
+@pytest.mark.parametrize(
+    ("rotation", "type_", "loc"),
+    [
+        ({"type": "quaternion", "w": 0, "x": 0, "y": 0, "z": 0}, "zero-norm", []),
+        ({"type": "quaternion", "w": 5e-324, "x": 0, "y": 0, "z": -5e-324}, "zero-norm", []),
+        ({"type": "axis_angle", "axis": [0, 0, 0], "angle": 1}, "zero-norm", ["axis"]),
+        ({"type": "matrix", "matrix": [[1, 0, 0], [0, 1, 0], [0, 0, -1]]}, "improper-rotation",
+         ["matrix"]),
+        ({"type": "matrix", "matrix": [[1, 0, 0], [0, 1, 0], [0, 0, 0]]}, "singular-matrix",
+         ["matrix"]),
+        ({"type": "matrix", "matrix": [[1, 0.5, 0], [0, 1, 0], [0, 0, 1]]}, "not-orthogonal",
+         ["matrix"]),
+        ({"type": "matrix", "matrix": [[1, 0.5, 0], [0, 1, 0], [0, 0, -1]], "orthonormalize": True},
+         "improper-rotation", ["matrix"]),
+    ],
+)  # fmt: skip
+def test_domain_errors_name_the_field_and_batch_item(
+    client: TestClient, rotation: dict[str, Any], type_: str, loc: list[str]
+) -> None:
+    body = problem(client.post("/v1/convert", json={"rotation": rotation}), 422, type_)
+    assert body["errors"][0]["loc"] == ["body", "rotation", *loc]
+    good = {"type": "cardan", "angles": [0, 0, 0]}
+    batch = {"rotations": [good, rotation, good, rotation]}
+    body = problem(client.post("/v1/convert", json=batch), 422, type_)
+    assert body["errors"][0]["loc"] == ["body", "rotations", 1, *loc]
+
+
+def test_domain_errors_in_compose_and_relative(client: TestClient) -> None:
+    zero = {"type": "axis_angle", "axis": [0, 0, 0], "angle": 1}
+    good = {"type": "axis_angle", "axis": [0, 0, 1], "angle": 1}
+    body = problem(client.post("/v1/compose", json={"rotations": [good, good, zero]}), 422,
+                   "zero-norm")  # fmt: skip
+    assert body["errors"][0]["loc"] == ["body", "rotations", 2, "axis"]
+    body = problem(client.post("/v1/relative", json={"start": good, "end": zero}), 422,
+                   "zero-norm")  # fmt: skip
+    assert body["errors"][0]["loc"] == ["body", "end", "axis"]
+
+
+@pytest.mark.parametrize(
+    "raw",
+    [b"", b"   ", b"{", b'{"rotation": {"type": "cardan", "angles": [1, 2', b"not json",
+     b"[" * 10_000 + b"]" * 10_000, b'{"rotation": ' + b'{"a": ' * 5000 + b"1" + b"}" * 5001],
+)  # fmt: skip
+def test_malformed_truncated_empty_and_deep_json_are_400(client: TestClient, raw: bytes) -> None:
+    body = problem(send(client, raw), 400, "malformed-json")
+    assert body["errors"][0]["loc"] == ["body"]
+
+
+def test_wrong_top_level_json_is_422(client: TestClient) -> None:
+    for raw in ("[]", "1", '"x"', "null", "{}"):
+        problem(send(client, raw), 422, "validation-error")
+
+
+@pytest.mark.parametrize("content_type", ["text/plain", "application/x-www-form-urlencoded", None])
+def test_wrong_content_type_is_415(client: TestClient, content_type: str | None) -> None:
+    headers = {"content-type": content_type} if content_type else {}
+    r = client.post("/v1/convert", content=b'{"rotation": {}}', headers=headers)
+    body = problem(r, 415, "unsupported-media-type")
+    assert body["errors"][0]["loc"] == ["header", "content-type"]
+    assert r.headers["accept-post"] == "application/json"
+
+
+def test_json_content_type_with_charset_is_accepted(client: TestClient) -> None:
+    r = client.post("/v1/convert", content=b'{"rotation": {"type": "cardan", "angles": [0,0,0]}}',
+                    headers={"content-type": "application/json; charset=utf-8"})  # fmt: skip
+    assert r.status_code == 200
+
+
+def test_unknown_route_and_method(client: TestClient) -> None:
+    problem(client.get("/v1/nowhere"), 404, "not-found")
+    problem(client.post("/v2/convert", json={}), 404, "not-found")
+    r = client.get("/v1/convert")
+    problem(r, 405, "method-not-allowed")
+    assert r.headers["allow"] == "POST"
+    r = client.delete("/healthz")
+    problem(r, 405, "method-not-allowed")
+    assert "GET" in r.headers["allow"]
+
+
+def test_problem_types_are_documented(client: TestClient) -> None:
+    r = client.get("/problems/zero-norm")
+    assert r.status_code == 200
+    assert r.json()["status"] == 422
+    problem(client.get("/problems/no-such-thing"), 404, "not-found")
+
+
+def test_many_errors_are_capped(client: TestClient) -> None:
+    points = [["a", "b", "c"]] * 100
+    body = problem(client.post("/v1/rotate", json={"rotation": {"type": "cardan",
+                   "angles": [0, 0, 0]}, "points": points}), 422, "validation-error")  # fmt: skip
+    assert len(body["errors"]) == 20
+    assert "300 invalid value(s)" in body["detail"]
+
+
+def test_no_stack_traces_or_paths_in_errors(client: TestClient) -> None:
+    for r in (send(client, b"{"), send(client, '{"rotation": %s}' % (Q % "0"))):
+        assert "Traceback" not in r.text and "/work" not in r.text and ".py" not in r.text

@@ -1,0 +1,140 @@
+"""Property tests: round trips, orthonormality, unit norm, handedness, composition laws."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import given
+from hypothesis import strategies as st
+
+from service.core import axis_angle, euler, handedness, matrix, quaternion
+
+from ..helpers import rotation_distance
+from ..strategies import euler_angles, frames, points, quaternions, sequences, vectors_conventions
+
+TOL = 1e-12
+
+
+@given(quaternions(), vectors_conventions)
+def test_matrix_round_trip_and_orthonormality(q: np.ndarray, vectors: str) -> None:
+    R = matrix.from_quaternion(q, vectors=vectors)  # type: ignore[arg-type]
+    assert matrix.orthogonality_error(R) < TOL
+    assert abs(np.linalg.det(R) - 1) < TOL
+    assert rotation_distance(matrix.to_quaternion(R, vectors=vectors), q) < TOL  # type: ignore[arg-type]
+
+
+@given(quaternions())
+def test_row_matrix_is_transpose_of_column_matrix(q: np.ndarray) -> None:
+    np.testing.assert_array_equal(
+        matrix.from_quaternion(q, vectors="row"), matrix.from_quaternion(q, vectors="column").T
+    )
+
+
+@given(quaternions(), sequences, frames)
+def test_euler_round_trip(q: np.ndarray, sequence: str, frame: str) -> None:
+    angles, _ = euler.from_quaternion(q, sequence, frame)  # type: ignore[arg-type]
+    back = euler.to_quaternion(angles, sequence, frame)  # type: ignore[arg-type]
+    # inside the gimbal-lock band the zeroed third angle costs up to 2e-7 rad (documented)
+    _, locked = euler.from_quaternion(q, sequence, frame)  # type: ignore[arg-type]
+    assert rotation_distance(back, q) < (2 * euler.GIMBAL_LOCK_TOLERANCE if locked else TOL)
+
+
+@given(euler_angles(), sequences, frames)
+def test_euler_angles_reproduce_their_rotation(a: np.ndarray, sequence: str, frame: str) -> None:
+    q = euler.to_quaternion(a, sequence, frame)  # type: ignore[arg-type]
+    assert abs(np.linalg.norm(q) - 1) < TOL
+    angles, locked = euler.from_quaternion(q, sequence, frame)  # type: ignore[arg-type]
+    assert np.all(np.isfinite(angles))
+    back = euler.to_quaternion(angles, sequence, frame)  # type: ignore[arg-type]
+    assert rotation_distance(back, q) < (2 * euler.GIMBAL_LOCK_TOLERANCE if locked else TOL)
+    lo = -np.pi / 2 if sequence[0] != sequence[2] else 0.0
+    assert lo - TOL <= angles[1] <= lo + np.pi + TOL
+
+
+@given(quaternions())
+def test_rotation_vector_and_axis_angle_round_trips(q: np.ndarray) -> None:
+    rv = axis_angle.quaternion_to_rotvec(q)
+    assert np.linalg.norm(rv) <= np.pi + TOL
+    assert rotation_distance(axis_angle.rotvec_to_quaternion(rv), q) < TOL
+    axis, angle = axis_angle.from_quaternion(q)
+    assert abs(np.linalg.norm(axis) - 1) < TOL
+    assert 0 <= angle <= np.pi
+    assert rotation_distance(axis_angle.to_quaternion(axis, angle), q) < TOL
+
+
+@given(st.lists(finite := st.floats(-1e6, 1e6, allow_nan=False), min_size=4, max_size=4))
+def test_normalize_gives_unit_norm_or_rejects_zero(values: list[float]) -> None:
+    q = np.array(values)
+    if np.max(np.abs(q)) < np.finfo(float).tiny:
+        return
+    assert abs(np.linalg.norm(quaternion.normalize(q)) - 1) < 1e-15
+
+
+@given(quaternions(), points())
+def test_handedness_twice_is_identity(q: np.ndarray, p: np.ndarray) -> None:
+    np.testing.assert_array_equal(handedness.mirror_points(handedness.mirror_points(p)), p)
+    np.testing.assert_array_equal(handedness.mirror_quaternion(handedness.mirror_quaternion(q)), q)
+    R = matrix.from_quaternion(q, vectors="row")
+    np.testing.assert_array_equal(handedness.mirror_matrix(handedness.mirror_matrix(R)), R)
+    axis, angle = axis_angle.from_quaternion(q)
+    twice = handedness.mirror_axis_angle(*handedness.mirror_axis_angle(axis, angle))
+    np.testing.assert_array_equal(twice[0], axis)
+
+
+@given(quaternions(), points(), sequences, frames)
+def test_handedness_rules_agree_with_each_other(
+    q: np.ndarray, p: np.ndarray, sequence: str, frame: str
+) -> None:
+    m = handedness.mirror_quaternion(q)
+    # the mirrored rotation moves mirrored points to mirrored images: S (R v) = (S R S)(S v)
+    np.testing.assert_allclose(
+        handedness.mirror_points(quaternion.apply(q, p)),
+        quaternion.apply(m, handedness.mirror_points(p)),
+        atol=1e-9,
+    )
+    for vectors in ("row", "column"):
+        np.testing.assert_allclose(
+            handedness.mirror_matrix(matrix.from_quaternion(q, vectors=vectors)),
+            matrix.from_quaternion(m, vectors=vectors),
+            atol=TOL,
+        )
+    axis, angle = axis_angle.from_quaternion(q)
+    max_, mangle = handedness.mirror_axis_angle(axis, angle)
+    assert rotation_distance(axis_angle.to_quaternion(max_, mangle), m) < TOL
+    angles, _ = euler.from_quaternion(q, sequence, frame)  # type: ignore[arg-type]
+    mirrored = euler.to_quaternion(handedness.mirror_euler(angles, sequence), sequence, frame)  # type: ignore[arg-type]
+    assert rotation_distance(mirrored, m) < 1e-6  # within the gimbal band; TOL elsewhere
+
+
+@given(quaternions(), quaternions(), quaternions())
+def test_composition_is_associative(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> None:
+    left = quaternion.compose(np.stack([quaternion.compose(np.stack([a, b])), c]))
+    right = quaternion.compose(np.stack([a, quaternion.compose(np.stack([b, c]))]))
+    assert rotation_distance(left, right) < TOL
+    assert rotation_distance(quaternion.compose(np.stack([a, b, c])), left) < TOL
+
+
+@given(quaternions(), quaternions(), points())
+def test_compose_applies_first_rotation_first(a: np.ndarray, b: np.ndarray, p: np.ndarray) -> None:
+    both = quaternion.compose(np.stack([a, b]))
+    np.testing.assert_allclose(
+        quaternion.apply(both, p), quaternion.apply(b, quaternion.apply(a, p)), atol=1e-9
+    )
+    body = quaternion.compose(np.stack([a, b]), frame="body")
+    assert rotation_distance(body, quaternion.compose(np.stack([b, a]))) < TOL
+
+
+@given(quaternions())
+def test_compose_with_inverse_is_identity(q: np.ndarray) -> None:
+    ident = quaternion.compose(np.stack([q, quaternion.inverse(q)]))
+    assert rotation_distance(ident, quaternion.identity()) < TOL
+    assert quaternion.angle_between(q, q) < TOL
+
+
+@given(quaternions(), quaternions())
+def test_relative_rotation_carries_start_to_end(a: np.ndarray, b: np.ndarray) -> None:
+    world = quaternion.relative(a, b)
+    assert rotation_distance(quaternion.multiply(world, a), b) < TOL
+    body = quaternion.relative(a, b, "body")
+    assert rotation_distance(quaternion.multiply(a, body), b) < TOL
+    _, angle = axis_angle.from_quaternion(world)
+    assert abs(angle - quaternion.angle_between(a, b)) < 1e-9

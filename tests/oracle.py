@@ -1,0 +1,154 @@
+"""Every conversion path of the core against scipy.spatial.transform (the independent oracle).
+
+``measure()`` returns the worst error of each path over >= 1000 uniform random rotations plus
+hard cases (gimbal lock and its neighbourhood, angles near π, tiny angles). It is used by
+tests/core/test_oracle.py (which asserts each error <= 1e-12) and by bench/accuracy.py (which
+prints the table). Errors: rotations by geodesic angle (rad), matrices and points by max abs
+difference, angles by wrapped abs difference (rad).
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from service.core import axis_angle, euler, matrix, quaternion
+from service.core.euler import SEQUENCES
+
+from .helpers import Array, angle_difference, from_scipy, random_quaternions, rotation_distance
+
+N = 1000
+FRAMES = ("extrinsic", "intrinsic")
+
+
+def scipy_seq(sequence: str, frame: str) -> str:
+    return sequence if frame == "extrinsic" else sequence.upper()
+
+
+def hard_quaternions() -> Array:
+    """Identity, half turns about each axis and diagonals, angles near π and tiny angles."""
+    rng = np.random.default_rng(11)
+    axes = np.concatenate([np.eye(3), -np.eye(3), rng.normal(size=(40, 3))])
+    axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+    angles = [0.0, 1e-300, 1e-12, 1e-8, 1e-4, np.pi - 1e-12, np.pi - 1e-8, np.pi - 1e-4, np.pi]
+    aa = np.array([(*a, t) for a in axes for t in angles])
+    return axis_angle.to_quaternion(aa[:, :3], aa[:, 3])
+
+
+def gimbal_angles(sequence: str) -> Array:
+    """Euler angles whose middle angle is at, or within 1e-4 of, its singular value."""
+    rng = np.random.default_rng(12)
+    singular = [np.pi / 2, -np.pi / 2] if sequence[0] != sequence[2] else [0.0, np.pi]
+    offsets = [0.0, 1e-12, -1e-12, 5e-8, -5e-8, 2e-7, -2e-7, 1e-6, -1e-6, 1e-4, -1e-4]
+    a = rng.uniform(-np.pi, np.pi, size=(len(singular) * len(offsets) * 10, 3))
+    a[:, 1] = np.repeat([s + o for s in singular for o in offsets], 10)
+    if sequence[0] == sequence[2]:  # proper Euler: the middle angle lives in [0, π]
+        a[:, 1] = np.abs(a[:, 1])
+    return a
+
+
+def samples() -> Array:
+    return np.concatenate([random_quaternions(N, seed=10), hard_quaternions()])
+
+
+def measure() -> dict[str, float]:
+    q = samples()
+    R = Rotation.from_quat(q[:, [1, 2, 3, 0]])
+    err: dict[str, float] = {}
+
+    def record(path: str, values: Array) -> None:
+        err[path] = max(err.get(path, 0.0), float(np.max(values)))
+
+    # matrices
+    record(
+        "quaternion->matrix (column)",
+        np.abs(matrix.from_quaternion(q, vectors="column") - R.as_matrix()).max(axis=(1, 2)),
+    )
+    record(
+        "quaternion->matrix (row)",
+        np.abs(matrix.from_quaternion(q, vectors="row") - np.swapaxes(R.as_matrix(), 1, 2)).max(
+            axis=(1, 2)
+        ),
+    )
+    record(
+        "matrix->quaternion",
+        rotation_distance(matrix.to_quaternion(R.as_matrix(), vectors="column"), q),
+    )
+    record(
+        "matrix (row)->quaternion",
+        rotation_distance(matrix.to_quaternion(np.swapaxes(R.as_matrix(), 1, 2), vectors="row"), q),
+    )
+    off = R.as_matrix() + 1e-3 * np.random.default_rng(13).normal(size=(len(q), 3, 3))
+    ours = matrix.check(off, orthonormalize=True)
+    record(
+        "nearest rotation (SVD)",
+        np.abs(ours - Rotation.from_matrix(off).as_matrix()).max(axis=(1, 2)),
+    )
+
+    # axis-angle and rotation vectors
+    rv = R.as_rotvec()
+    record("quaternion->rotation_vector", np.abs(axis_angle.quaternion_to_rotvec(q) - rv).max(1))
+    record("rotation_vector->quaternion", rotation_distance(axis_angle.rotvec_to_quaternion(rv), q))
+    axis, angle = axis_angle.from_quaternion(q)
+    record("quaternion->axis_angle", np.abs(axis * angle[:, None] - rv).max(1))
+    record("axis_angle->quaternion", rotation_distance(axis_angle.to_quaternion(axis, angle), q))
+    record(
+        "axis_angle->matrix (radtomat)",
+        np.abs(axis_angle.to_matrix(axis, angle, vectors="column") - R.as_matrix()).max((1, 2)),
+    )
+
+    # Euler angles: every sequence and frame, on the samples and around gimbal lock
+    for sequence in SEQUENCES:
+        for frame in FRAMES:
+            s = scipy_seq(sequence, frame)
+            for label, rot in (
+                ("", R),
+                (" near gimbal lock", Rotation.from_euler(s, gimbal_angles(sequence))),
+            ):
+                qq = from_scipy(rot)
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", UserWarning)  # scipy's gimbal-lock warning
+                    expected = rot.as_euler(s)
+                got, _ = euler.from_quaternion(qq, sequence, frame)  # type: ignore[arg-type]
+                record(f"quaternion->euler{label}", angle_difference(got, expected).max(1))
+                back = euler.to_quaternion(expected, sequence, frame)  # type: ignore[arg-type]
+                record(
+                    f"euler->quaternion{label}",
+                    rotation_distance(back, from_scipy(Rotation.from_euler(s, expected))),
+                )
+
+    # operations
+    rng = np.random.default_rng(14)
+    points = rng.normal(size=(len(q), 3)) * 10
+    record("apply (batch)", np.abs(quaternion.apply(q, points) - R.apply(points)).max(1))
+    one = q[3]
+    record(
+        "apply (one rotation, many points)",
+        np.abs(quaternion.apply(one, points) - R[3].apply(points)).max(1),
+    )
+    p = random_quaternions(len(q), seed=15)
+    P = Rotation.from_quat(p[:, [1, 2, 3, 0]])
+    record(
+        "compose (p then q)",
+        rotation_distance(quaternion.compose(np.stack([p, q], axis=1)), from_scipy(R * P)),
+    )
+    chain = np.stack([random_quaternions(7, seed=s) for s in range(50)])
+    expected_chain = Rotation.identity(50)
+    for k in range(7):
+        expected_chain = Rotation.from_quat(chain[:, k][:, [1, 2, 3, 0]]) * expected_chain
+    record(
+        "compose (chains of 7)",
+        rotation_distance(quaternion.compose(chain), from_scipy(expected_chain)),
+    )
+    record("inverse", rotation_distance(quaternion.inverse(q), from_scipy(R.inv())))
+    record(
+        "relative (world)", rotation_distance(quaternion.relative(p, q), from_scipy(R * P.inv()))
+    )
+    record(
+        "relative (body)",
+        rotation_distance(quaternion.relative(p, q, "body"), from_scipy(P.inv() * R)),
+    )
+    record("angle between", np.abs(quaternion.angle_between(p, q) - (R * P.inv()).magnitude()))
+    return err

@@ -1,0 +1,50 @@
+"""The core is a NumPy library that loads no web framework; the service never loads scipy."""
+
+from __future__ import annotations
+
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+WEB = {
+    "fastapi",
+    "pydantic",
+    "pydantic_core",
+    "pydantic_settings",
+    "starlette",
+    "uvicorn",
+    "orjson",
+}
+
+
+def loaded_top_level_modules(statement: str) -> set[str]:
+    code = f"import sys; {statement}; print(' '.join({{m.split('.')[0] for m in sys.modules}}))"
+    run = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True,
+                         cwd=ROOT)  # fmt: skip
+    out = run
+    return set(out.stdout.split())
+
+
+def test_core_imports_no_web_stack() -> None:
+    loaded = loaded_top_level_modules("import service.core")
+    assert "numpy" in loaded
+    assert not loaded & (WEB | {"scipy"}), loaded & (WEB | {"scipy"})
+
+
+def test_service_does_not_load_scipy() -> None:
+    assert "scipy" not in loaded_top_level_modules("import service.main")
+
+
+def test_core_sources_import_only_numpy_and_stdlib() -> None:
+    allowed = {"numpy", "__future__", "typing", "dataclasses", "collections", "functools", "math"}
+    for path in (ROOT / "service" / "core").glob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Import):
+                names = [a.name.split(".")[0] for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                names = [node.module.split(".")[0]]
+            else:
+                continue
+            assert set(names) <= allowed, (path.name, names)

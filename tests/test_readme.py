@@ -1,0 +1,52 @@
+"""Every `curl` example in the README, re-run against the app: the printed output must be real."""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+from typing import Any
+
+import pytest
+from fastapi.testclient import TestClient
+
+README = Path(__file__).resolve().parents[1] / "README.md"
+CALL = re.compile(r"^\$ curl -s http://127\.0\.0\.1:8000(?P<path>\S+)(?P<rest>.*)$")
+DATA = re.compile(r"-d '(?P<data>[^']*)'")
+
+
+def examples() -> list[tuple[str, str | None, str]]:
+    lines = README.read_text().splitlines()
+    found = []
+    for n, line in enumerate(lines):
+        m = CALL.match(line)
+        if m:
+            d = DATA.search(m["rest"])
+            found.append((m["path"], d["data"] if d else None, lines[n + 1]))
+    return found
+
+
+def close(a: Any, b: Any) -> bool:
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(close(a[k], b[k]) for k in a)
+    if isinstance(a, list) and isinstance(b, list):
+        return len(a) == len(b) and all(close(x, y) for x, y in zip(a, b, strict=True))
+    if isinstance(a, float | int) and isinstance(b, float | int) and not isinstance(a, bool):
+        return abs(a - b) <= 1e-12
+    return bool(a == b)
+
+
+def test_readme_has_examples_of_every_operation() -> None:
+    paths = {p for p, _, _ in examples()}
+    assert paths >= {"/healthz", "/v1/convert", "/v1/rotate", "/v1/compose", "/v1/relative"}
+
+
+@pytest.mark.parametrize(("path", "data", "output"), examples())
+def test_readme_example_output_is_real(
+    client: TestClient, path: str, data: str | None, output: str
+) -> None:
+    if data is None:
+        r = client.get(path)
+    else:
+        r = client.post(path, content=data, headers={"content-type": "application/json"})
+    assert close(r.json(), json.loads(output)), r.text
