@@ -25,6 +25,16 @@ class Settings(BaseSettings):
         10_000, ge=1, description="Rotations per request (convert batch, compose)."
     )
     max_points: int = Field(1_000_000, ge=1, description="Points per request (rotate).")
+    max_frames: int = Field(
+        10_000, ge=2, description="Output frames per request (slerp, keyframes, trajectories)."
+    )
+    max_frame_points: int = Field(
+        1_000_000, ge=1, description="Frames x points per request (points carried per frame)."
+    )
+    max_keys: int = Field(10_000, ge=2, description="Keyframes per timeline request.")
+    max_steps: int = Field(
+        100_000, ge=1, description="Integration steps per request (integrate, rigid body)."
+    )
     matrix_tolerance: float = Field(
         1e-6,
         gt=0,

@@ -8,7 +8,15 @@ from typing import Any
 import numpy as np
 
 from ..core._arrays import Array
-from .schemas import ConventionsIn, EulerFrame, EulerSequence, Handedness, Preset, Unit, Vectors
+from .schemas.common import (
+    ConventionsIn,
+    EulerFrame,
+    EulerSequence,
+    Handedness,
+    Preset,
+    Unit,
+    Vectors,
+)
 
 
 @dataclass(frozen=True)

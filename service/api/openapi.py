@@ -19,7 +19,7 @@ from pydantic_core import core_schema
 
 from .errors import PROBLEM_MEDIA_TYPE, PROBLEM_TYPES
 from .operations import DOCS
-from .schemas import Problem
+from .schemas.common import Problem
 
 REF_TEMPLATE = "#/components/schemas/{model}"
 

@@ -19,7 +19,7 @@ from ..core._arrays import Array
 from ..core.errors import RotationError
 from .conventions import Conventions
 from .errors import Loc, limit_exceeded, located
-from .schemas import (
+from .schemas.common import (
     AxisAngleIn,
     CardanIn,
     EulerIn,

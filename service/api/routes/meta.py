@@ -5,7 +5,7 @@ from __future__ import annotations
 from fastapi import APIRouter
 
 from ..errors import PROBLEM_TYPES, ApiError
-from ..schemas import HealthResponse, ProblemType
+from ..schemas.common import HealthResponse, ProblemType
 
 router = APIRouter(tags=["service"])
 

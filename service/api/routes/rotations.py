@@ -11,7 +11,7 @@ from ...core import quaternion
 from ..conventions import resolve
 from ..operations import operation
 from ..rotations import check_count, points_in, render, render_one, to_quaternion, to_quaternions
-from ..schemas import (
+from ..schemas.rotations import (
     ComposeRequest,
     ComposeResponse,
     ConvertBatchRequest,
