@@ -8,7 +8,7 @@ from types import FrameType
 from fastapi import FastAPI
 
 from . import __version__
-from .api import errors, openapi
+from .api import errors, middleware, observability, openapi
 from .api.routes import meta, rotations
 from .config import Settings, get_settings
 
@@ -36,9 +36,14 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         redoc_url=None,
     )
     app.state.settings = settings
+    app.state.metrics = observability.Metrics()
+    observability.configure_logging(settings)
     errors.install(app)
+    middleware.install(app, settings)
     app.include_router(meta.router)
-    app.include_router(rotations.router, prefix="/v1")
+    if settings.metrics_enabled:
+        app.include_router(observability.router)
+    app.include_router(rotations.router)
     openapi.install(app)
     return app
 

@@ -55,6 +55,26 @@ PROBLEM_TYPES: dict[str, tuple[int, str, str]] = {
         "Result is not finite",
         "The inputs are finite but the result overflows float64 (e.g. points near 1e308).",
     ),
+    "body-too-large": (
+        413,
+        "Request body too large",
+        "The body exceeds ROTATION_MAX_BODY_BYTES; it was refused before being parsed.",
+    ),
+    "request-timeout": (
+        408,
+        "Request body too slow",
+        "The client did not send its whole body within ROTATION_BODY_TIMEOUT seconds.",
+    ),
+    "unauthorized": (
+        401,
+        "API key missing or not valid",
+        "Send one of the configured keys in the X-API-Key header.",
+    ),
+    "overloaded": (
+        503,
+        "Server busy",
+        "Too many requests in flight on this worker; retry after Retry-After seconds.",
+    ),
     "not-found": (404, "Not found", "No route at this path."),
     "method-not-allowed": (405, "Method not allowed", "See the Allow header."),
     "http-error": (400, "HTTP error", "The request could not be served as sent."),

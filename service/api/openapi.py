@@ -18,6 +18,7 @@ from pydantic.json_schema import GenerateJsonSchema, JsonSchemaValue
 from pydantic_core import core_schema
 
 from .errors import PROBLEM_MEDIA_TYPE, PROBLEM_TYPES
+from .middleware import OPEN_PATHS, UNLIMITED_PATHS
 from .operations import DOCS
 from .schemas.common import Problem
 
@@ -25,11 +26,14 @@ REF_TEMPLATE = "#/components/schemas/{model}"
 
 ERROR_DESCRIPTIONS = {
     400: "Malformed JSON or an empty body.",
+    401: "API key missing or not valid (only when the server is configured with keys).",
     404: "Not found.",
+    408: "The request body did not arrive within the server's body timeout.",
     413: "A limit was exceeded (body size, rotations, points, frames or steps).",
     415: "The body is not application/json.",
     422: "Invalid input: schema violation, non-finite number, or a domain error (zero "
     "quaternion or axis, non-orthonormal or improper matrix, ...). `type` names which.",
+    503: "Too many requests in flight on this worker; retry after `Retry-After` seconds.",
 }
 
 
@@ -103,11 +107,25 @@ def build(app: FastAPI) -> dict[str, Any]:
         responses.update({str(status): problem_response(status) for status in doc.errors})
         op["responses"] = responses
 
-    # FastAPI documents its own 422 body for routes with parameters; ours is a problem.
-    for path in schema["paths"].values():
-        for op in path.values():
-            if "422" in op.get("responses", {}):
-                op["responses"]["422"] = problem_response(422)
+    settings = app.state.settings
+    for path, item in schema["paths"].items():
+        for method, op in item.items():
+            responses = op.setdefault("responses", {})
+            # FastAPI documents its own 422 body for routes with parameters; ours is a problem.
+            if "422" in responses:
+                responses["422"] = problem_response(422)
+            if method == "post":
+                responses["408"] = problem_response(408)
+                responses["413"] = problem_response(413)
+            if path not in UNLIMITED_PATHS:
+                responses["503"] = problem_response(503)
+            if settings.api_keys and path not in OPEN_PATHS:
+                responses["401"] = problem_response(401)
+                op["security"] = [{"ApiKey": []}]
+    if settings.api_keys:
+        schema["components"]["securitySchemes"] = {
+            "ApiKey": {"type": "apiKey", "in": "header", "name": "X-API-Key"}
+        }
     return schema
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 from fastapi import APIRouter
 
 from ..errors import PROBLEM_TYPES, ApiError
+from ..openapi import problem_response
 from ..schemas.common import HealthResponse, ProblemType
 
 router = APIRouter(tags=["service"])
@@ -25,6 +26,7 @@ async def healthz() -> HealthResponse:
     summary="Describe a problem type",
     description="The `type` of every error response is `/problems/<code>`; this explains it.",
     response_model=ProblemType,
+    responses={404: problem_response(404)},
 )
 async def problem_type(code: str) -> ProblemType:
     if code not in PROBLEM_TYPES:

@@ -24,7 +24,7 @@ from ..schemas.rotations import (
     RotateResponse,
 )
 
-router = APIRouter(tags=["rotations"])
+router = APIRouter(prefix="/v1", tags=["rotations"])
 
 CONVENTIONS_DOC = """
 **Conventions.** Angles are radians unless `"unit": "deg"`. Matrices are written in the

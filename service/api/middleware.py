@@ -1,0 +1,175 @@
+"""ASGI middleware that protects the service before a handler runs.
+
+From the outside in (see :func:`install`): the request context (request id, access log,
+metrics; :mod:`service.api.observability`), CORS (only with an allow-list), the concurrency limit,
+the API key check, and the request body limits. Each refusal is a problem+json answer from
+:mod:`service.api.errors`, so clients see one error format whatever stopped their request.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import hmac
+import time
+from collections.abc import Awaitable, Callable
+
+from fastapi import FastAPI
+from starlette.datastructures import Headers
+from starlette.middleware.cors import CORSMiddleware
+from starlette.types import ASGIApp, Message, Receive, Scope, Send
+
+from ..config import Settings
+from .errors import ApiError, item, problem_response
+from .observability import RequestContext
+
+#: Paths that are always served: probes must not fail because the service is busy or keyed.
+OPEN_PATHS = frozenset({"/healthz"})
+#: Paths outside the concurrency limit (monitoring must keep working under overload).
+UNLIMITED_PATHS = frozenset({"/healthz", "/metrics"})
+
+
+async def _refuse(scope: Scope, receive: Receive, send: Send, problem: ApiError) -> None:
+    await problem_response(problem, scope.get("path", ""))(scope, receive, send)
+
+
+class ConcurrencyLimit:
+    """Answer 503 with Retry-After instead of queueing when too many requests are in flight.
+
+    The count is per worker process: each worker serves one event loop, and queueing behind a
+    busy loop only adds latency. A load balancer retries 503s on another replica.
+    """
+
+    def __init__(self, app: ASGIApp, limit: int, retry_after: int = 1) -> None:
+        self.app = app
+        self.limit = limit
+        self.retry_after = retry_after
+        self.in_flight = 0
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http" or scope["path"] in UNLIMITED_PATHS:
+            await self.app(scope, receive, send)
+            return
+        if self.in_flight >= self.limit:
+            msg = f"the server is at its limit of {self.limit} concurrent requests; retry shortly"
+            problem = ApiError("overloaded", msg, headers={"Retry-After": str(self.retry_after)})
+            await _refuse(scope, receive, send, problem)
+            return
+        self.in_flight += 1
+        try:
+            await self.app(scope, receive, send)
+        finally:
+            self.in_flight -= 1
+
+
+class ApiKeyAuth:
+    """Require one of the configured API keys in the ``X-API-Key`` header (or as
+    ``Authorization: Bearer <key>``), except on :data:`OPEN_PATHS`.
+
+    Every configured key is compared with :func:`hmac.compare_digest`, all of them every time,
+    so the answer time does not reveal how much of a key matched or which key it was close to.
+    """
+
+    def __init__(self, app: ASGIApp, keys: list[str]) -> None:
+        self.app = app
+        self.keys = [k.encode() for k in keys]
+
+    def _authorised(self, headers: Headers) -> bool:
+        given = headers.get("x-api-key")
+        if given is None:
+            scheme, _, token = headers.get("authorization", "").partition(" ")
+            given = token.strip() if scheme.lower() == "bearer" else ""
+        candidate = given.encode()
+        matched = False
+        for key in self.keys:
+            matched |= hmac.compare_digest(candidate, key)
+        return matched
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if (
+            scope["type"] != "http"
+            or scope["path"] in OPEN_PATHS
+            or scope["method"] == "OPTIONS"  # CORS preflights carry no credentials
+            or self._authorised(Headers(scope=scope))
+        ):
+            await self.app(scope, receive, send)
+            return
+        msg = "a valid API key is required in the X-API-Key header"
+        problem = ApiError(
+            "unauthorized",
+            msg,
+            [item(("header", "x-api-key"), msg, "unauthorized")],
+            headers={"WWW-Authenticate": 'ApiKey header="X-API-Key"'},
+        )
+        await _refuse(scope, receive, send, problem)
+
+
+class BodyLimits:
+    """Bound the request body in size and in time, before anything parses it.
+
+    A declared Content-Length over the limit is refused at once, without reading; a chunked (or
+    lying) body is counted as it arrives and refused as soon as it passes the limit. A client
+    that takes longer than ``timeout`` seconds to send its whole body gets 408, so a slow sender
+    cannot hold a request slot forever.
+    """
+
+    def __init__(self, app: ASGIApp, max_bytes: int, timeout: float) -> None:
+        self.app = app
+        self.max_bytes = max_bytes
+        self.timeout = timeout
+
+    def _too_large(self, size: str) -> ApiError:
+        msg = f"the request body ({size}) exceeds the limit of {self.max_bytes} bytes"
+        return ApiError("body-too-large", msg, [item(("body",), msg, "body_too_large")])
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        declared = Headers(scope=scope).get("content-length")
+        if declared is not None and declared.isdigit() and int(declared) > self.max_bytes:
+            await _refuse(scope, receive, send, self._too_large(f"{declared} bytes"))
+            return
+        await self.app(scope, self._limited(receive), send)
+
+    def _limited(self, receive: Receive) -> Callable[[], Awaitable[Message]]:
+        received = 0
+        deadline: float | None = None
+
+        async def limited_receive() -> Message:
+            nonlocal received, deadline
+            now = time.monotonic()
+            if deadline is None:
+                deadline = now + self.timeout
+            try:
+                async with asyncio.timeout(max(deadline - now, 0.0)):
+                    message = await receive()
+            except TimeoutError:
+                msg = f"the request body was not received within {self.timeout:g} s"
+                raise ApiError(
+                    "request-timeout", msg, [item(("body",), msg, "request_timeout")]
+                ) from None
+            if message["type"] == "http.request":
+                received += len(message.get("body", b""))
+                if received > self.max_bytes:
+                    raise self._too_large(f"more than {self.max_bytes} bytes")
+            return message
+
+        return limited_receive
+
+
+def install(app: FastAPI, settings: Settings) -> None:
+    """Add the middleware stack; the last one added runs first."""
+    app.add_middleware(BodyLimits, max_bytes=settings.max_body_bytes, timeout=settings.body_timeout)
+    if settings.api_keys:
+        app.add_middleware(ApiKeyAuth, keys=list(settings.api_keys))
+    app.add_middleware(ConcurrencyLimit, limit=settings.max_concurrency)
+    if settings.cors_origins:
+        app.add_middleware(
+            CORSMiddleware,
+            allow_origins=list(settings.cors_origins),
+            allow_methods=["GET", "POST"],
+            allow_headers=["Content-Type", "X-API-Key", "Authorization", "X-Request-ID"],
+            expose_headers=["X-Request-ID", "Retry-After"],
+            max_age=600,
+        )
+    app.add_middleware(RequestContext, metrics=app.state.metrics)
