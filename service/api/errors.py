@@ -20,7 +20,7 @@ from fastapi.responses import Response
 from pydantic import ValidationError
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
-from ..core import errors as core_errors
+from .. import core  # noqa: F401 - defines every RotationError subclass before the loop below
 from ..core.errors import RotationError
 
 logger = logging.getLogger("service.errors")
@@ -80,9 +80,12 @@ PROBLEM_TYPES: dict[str, tuple[int, str, str]] = {
     "http-error": (400, "HTTP error", "The request could not be served as sent."),
     "internal-error": (500, "Internal error", "An unexpected server error; it has been logged."),
 }
-for _cls in vars(core_errors).values():
-    if isinstance(_cls, type) and issubclass(_cls, RotationError):
-        PROBLEM_TYPES[_cls.code] = (422, _cls.title, (_cls.__doc__ or _cls.title).strip())
+# Every domain error of the core is a 422 problem type (importing service.core defines them all).
+_domain: list[type[RotationError]] = [RotationError]
+while _domain:
+    _cls = _domain.pop()
+    PROBLEM_TYPES.setdefault(_cls.code, (422, _cls.title, (_cls.__doc__ or _cls.title).strip()))
+    _domain.extend(_cls.__subclasses__())
 
 
 class ApiError(Exception):

@@ -186,3 +186,14 @@ def test_many_errors_are_capped(client: TestClient) -> None:
 def test_no_stack_traces_or_paths_in_errors(client: TestClient) -> None:
     for r in (send(client, b"{"), send(client, '{"rotation": %s}' % (Q % "0"))):
         assert "Traceback" not in r.text and "/work" not in r.text and ".py" not in r.text
+
+
+def test_every_domain_error_is_a_documented_problem_type() -> None:
+    from service.api.errors import PROBLEM_TYPES
+    from service.core.errors import RotationError
+
+    pending: list[type[RotationError]] = [RotationError]
+    while pending:
+        cls = pending.pop()
+        assert PROBLEM_TYPES[cls.code][0] == 422, cls
+        pending.extend(cls.__subclasses__())

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from fastapi import APIRouter
+from typing import Annotated
+
+from fastapi import APIRouter, Path
 
 from ..errors import PROBLEM_TYPES, ApiError
 from ..openapi import problem_response
@@ -28,7 +30,11 @@ async def healthz() -> HealthResponse:
     response_model=ProblemType,
     responses={404: problem_response(404)},
 )
-async def problem_type(code: str) -> ProblemType:
+async def problem_type(
+    code: Annotated[
+        str, Path(description="A problem code.", json_schema_extra={"enum": sorted(PROBLEM_TYPES)})
+    ],
+) -> ProblemType:
     if code not in PROBLEM_TYPES:
         raise ApiError("not-found", f"no problem type {code!r}")
     status, title, description = PROBLEM_TYPES[code]
