@@ -28,6 +28,7 @@ Vectors = Literal["row", "column"]
 DEFAULT_TOLERANCE = 1e-6
 
 # |det M| below this fraction of (max |entry|)³ means M flattens space: no rotation is near it.
+# (A rotation scaled to largest entry 1 has |det| >= 1/(√3)³ ≈ 0.19, so this is far from any.)
 _SINGULAR = 1e-9
 
 
@@ -172,22 +173,24 @@ def check(
         Off by more than ``tolerance`` and ``orthonormalize`` is false.
     """
     M = as_array(R, (3, 3), name)
-    det = np.linalg.det(M)
-    err = orthogonality_error(M)
+    # Classify on M scaled to unit largest entry, so that det neither overflows nor underflows.
     scale = np.max(np.abs(M), axis=(-2, -1))
-    singular = np.abs(det) <= _SINGULAR * scale**3
+    det = np.linalg.det(M / np.where(scale > 0, scale, 1.0)[..., None, None])
+    err = orthogonality_error(M)
+    singular = np.abs(det) <= _SINGULAR
     if singular.any():
         index = first_index(singular)
         raise SingularMatrixError(
-            f"{name} is singular (determinant {float(det[index]):.3g})",
+            f"{name} is singular: its determinant is negligible against its entries, so it "
+            f"flattens space and no rotation is near it",
             field=name,
             index=index,
         )
     if (det < 0).any():
         index = first_index(det < 0)
         raise ImproperRotationError(
-            f"{name} has determinant {float(det[index]):.6g} < 0: it is a reflection, not a "
-            f"rotation (mixed-up handedness?)",
+            f"{name} has a negative determinant: it is a reflection, not a rotation "
+            f"(mixed-up handedness?)",
             field=name,
             index=index,
         )
