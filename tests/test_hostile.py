@@ -145,11 +145,11 @@ def test_slow_body_gets_408_and_frees_the_worker(server: Server, client: httpx.C
                   b"Content-Length: 1000\r\n\r\n{\"rotation\":")  # fmt: skip
         start = time.monotonic()
         still_serving(client)  # other clients are served while this one dawdles
-        reply = b""
-        while b"request-timeout" not in reply and (chunk := s.recv(65536)):
-            reply += chunk
+        raw = b""
+        while b"request-timeout" not in raw and (chunk := s.recv(65536)):
+            raw += chunk
         elapsed = time.monotonic() - start
-    reply = reply.decode("latin-1")
+    reply = raw.decode("latin-1")
     assert reply.startswith("HTTP/1.1 408"), reply[:200]
     assert "application/problem+json" in reply
     assert elapsed < 3
