@@ -1,23 +1,23 @@
-"""python -m bench [accuracy]: run a measurement and print its table."""
+"""python -m bench SUITE [ARGS]: run a measurement and print its table (see bench/README.md)."""
 
 from __future__ import annotations
 
 import sys
+from collections.abc import Callable
 
-from . import accuracy
+from . import accuracy, load
 
-SUITES = {"accuracy": accuracy.main}
+SUITES: dict[str, Callable[[list[str]], None]] = {
+    "accuracy": accuracy.main,
+    "load": load.main,
+}
 
 
 def main(argv: list[str]) -> int:
-    names = argv or list(SUITES)
-    unknown = [n for n in names if n not in SUITES]
-    if unknown:
-        print(f"unknown suite(s) {unknown}; choose from {sorted(SUITES)}", file=sys.stderr)
+    if not argv or argv[0] not in SUITES:
+        print(f"usage: python -m bench {{{','.join(SUITES)}}} [args]", file=sys.stderr)
         return 2
-    for name in names:
-        print(f"== {name}")
-        SUITES[name]()
+    SUITES[argv[0]](argv[1:])
     return 0
 
 

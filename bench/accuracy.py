@@ -5,7 +5,7 @@ from __future__ import annotations
 from tests.oracle import measure
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     errors = measure()
     width = max(map(len, errors))
     print(f"{'path':<{width}}  worst error vs scipy")

@@ -2,7 +2,8 @@
 
 A problem has a stable ``type`` (``/problems/<code>``, documented at that path), ``title``,
 ``status``, ``detail``, ``instance`` (the request path) and ``errors``: a list of
-``{loc, msg, type}`` whose ``loc`` is the JSON path of the offending value, starting at "body".
+``{loc, msg, type}`` whose ``loc`` is the path of the offending value: a JSON path starting at
+"body", or ["header", name] for a header.
 No response carries a stack trace or a server path.
 """
 
@@ -122,23 +123,23 @@ def limit_exceeded(loc: Loc, what: str, count: int, limit: int) -> ApiError:
     return ApiError("limit-exceeded", msg, [item(loc, msg, "limit_exceeded")])
 
 
-def _json_path(loc: Sequence[str | int], document: Any) -> Loc:
+def _json_path(loc: Sequence[str | int], document: Any, root_tags: frozenset[str]) -> Loc:
     """Turn a pydantic error location into a JSON path into ``document``.
 
-    pydantic inserts the tag of a discriminated union into locations (``rotation.quaternion.w``
-    for the ``w`` of a rotation tagged ``"quaternion"``); a client wants the path of the value
-    in what it sent (``rotation.w``). A segment is a tag when it equals the ``type`` of the
-    object it stands in, or when it is not a key of that object and more segments follow.
+    pydantic inserts the tag of a discriminated union into locations: ``rotation.quaternion.w``
+    for the ``w`` of a rotation tagged ``"quaternion"``, and ``single.rotation`` when the body
+    itself is such a union. A client wants the path of the value it sent (``rotation.w``). So a
+    leading segment in ``root_tags`` is dropped, and inside an object a segment equal to the
+    object's own ``type`` is its tag (at most one per object).
     """
+    if loc and loc[0] in root_tags:
+        loc = loc[1:]
     path: list[str | int] = []
     node = document
-    tag_skipped = False  # at most one tag per object
-    for n, part in enumerate(loc):
+    tag_skipped = False
+    for part in loc:
         if isinstance(node, dict) and isinstance(part, str):
-            is_tag = (not tag_skipped and node.get("type") == part) or (
-                part not in node and n < len(loc) - 1
-            )
-            if is_tag:
+            if not tag_skipped and node.get("type") == part:
                 tag_skipped = True
                 continue
             node = node.get(part)
@@ -151,7 +152,9 @@ def _json_path(loc: Sequence[str | int], document: Any) -> Loc:
     return tuple(path)
 
 
-def from_validation_error(exc: ValidationError, body: bytes) -> ApiError:
+def from_validation_error(
+    exc: ValidationError, body: bytes, root_tags: frozenset[str] = frozenset()
+) -> ApiError:
     """422 for schema violations (400 for JSON that does not parse), at JSON paths."""
     errors = exc.errors(include_url=False, include_input=False, include_context=False)
     if any(e["type"] == "json_invalid" for e in errors):
@@ -162,7 +165,7 @@ def from_validation_error(exc: ValidationError, body: bytes) -> ApiError:
     except ValueError:
         document = None
     listed = [
-        item(("body", *_json_path(e["loc"], document)), e["msg"], e["type"])
+        item(("body", *_json_path(e["loc"], document, root_tags)), e["msg"], e["type"])
         for e in errors[:MAX_LISTED_ERRORS]
     ]
     first = listed[0]

@@ -16,13 +16,13 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, TypeVar
+from typing import Any, TypeVar, get_args
 
 import numpy as np
 import orjson
 from fastapi import APIRouter, Request
 from fastapi.responses import Response
-from pydantic import TypeAdapter, ValidationError
+from pydantic import Tag, TypeAdapter, ValidationError
 
 from ..config import Settings
 from .errors import ApiError, from_validation_error, item
@@ -50,6 +50,15 @@ DOCS: dict[str, OperationDoc] = {}
 JSON_ERRORS = (400, 413, 415, 422)
 
 
+def union_tags(annotation: Any) -> frozenset[str]:
+    """The Tag values of an ``Annotated[A | B, Discriminator(...)]`` request type, else none."""
+    tags: set[str] = set()
+    for arg in get_args(annotation):
+        for member in get_args(arg):
+            tags.update(m.tag for m in getattr(member, "__metadata__", ()) if isinstance(m, Tag))
+    return frozenset(tags)
+
+
 def _is_json(content_type: str) -> bool:
     media = content_type.split(";", 1)[0].strip().lower()
     return media == JSON_MEDIA_TYPE or (
@@ -57,8 +66,11 @@ def _is_json(content_type: str) -> bool:
     )
 
 
-async def read_json(request: Request, adapter: TypeAdapter[Body]) -> Body:
-    """Validate the request body against ``adapter``; problems for every way it can be wrong."""
+async def read_json(
+    request: Request, adapter: TypeAdapter[Body], root_tags: frozenset[str] = frozenset()
+) -> Body:
+    """Validate the request body against ``adapter``; problems for every way it can be wrong.
+    ``root_tags`` are the tags of the body's own union, if it is one (see errors._json_path)."""
     content_type = request.headers.get("content-type", "")
     if not _is_json(content_type):
         msg = f"expected Content-Type application/json, got {content_type or 'none'!r}"
@@ -75,7 +87,7 @@ async def read_json(request: Request, adapter: TypeAdapter[Body]) -> Body:
     try:
         return adapter.validate_json(body, strict=True)
     except ValidationError as exc:
-        raise from_validation_error(exc, body) from None
+        raise from_validation_error(exc, body, root_tags) from None
 
 
 def encode(payload: dict[str, Any]) -> bytes:
@@ -100,10 +112,11 @@ def operation(
 ) -> Callable[[Handler], Handler]:
     """Register ``handler(body, settings) -> payload`` as ``POST path`` (see the module doc)."""
     adapter: TypeAdapter[Any] = TypeAdapter(request)
+    root_tags = union_tags(request)
 
     def register(handler: Handler) -> Handler:
         async def endpoint(http: Request) -> Response:
-            body = await read_json(http, adapter)
+            body = await read_json(http, adapter, root_tags)
             # NumPy overflow is caught by encode(); a warning per request would only be noise.
             with np.errstate(all="ignore"):
                 payload = handler(body, http.app.state.settings)

@@ -80,13 +80,16 @@ def to_quaternions(
     for i, rotation in enumerate(rotations):
         groups[_group_key(rotation)].append(i)
     q = np.empty((len(rotations), 4))
+    failures: list[tuple[int, RotationError]] = []
     for key, members in groups.items():
         try:
             q[members] = _group_quaternions(key[0], [rotations[i] for i in members], conv, settings)
         except RotationError as exc:
-            at = locs[members[exc.index[0]]] if exc.index else locs[members[0]]
-            field = () if exc.field in (None, "quaternion") else (exc.field,)
-            raise located(exc, (*at, *field)) from None
+            failures.append((members[exc.index[0]] if exc.index else members[0], exc))
+    if failures:  # report the first bad rotation in request order, whatever its type
+        position, first = min(failures, key=lambda f: f[0])
+        field = () if first.field in (None, "quaternion") else (first.field,)
+        raise located(first, (*locs[position], *field))
     return handedness.mirror_quaternion(q) if conv.mirrored else q
 
 
@@ -110,7 +113,7 @@ def points_in(points: Sequence[Sequence[float]], conv: Conventions) -> Array:
 
 def render(q: Array, conv: Conventions, forms: Sequence[OutputForm]) -> list[dict[str, Any]]:
     """Requested output forms of unit quaternions (n, 4), one dict per rotation."""
-    q = quaternion.canonical(q)
+    q = quaternion.canonical(q) + 0.0  # + 0.0 turns -0.0 into 0.0 throughout the outputs
     columns: dict[str, list[Any]] = {}
     if "quaternion" in forms:
         columns["quaternion"] = [dict(zip("wxyz", row, strict=True)) for row in q.tolist()]

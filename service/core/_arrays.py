@@ -47,7 +47,8 @@ def safe_norm(v: Array) -> Array:
     """
     scale = np.max(np.abs(v), axis=-1)
     safe = np.where(scale > 0, scale, 1.0)
-    result: Array = scale * np.sqrt(np.sum((v / safe[..., None]) ** 2, axis=-1))
+    with np.errstate(over="ignore"):  # a norm beyond float64 is inf; callers check for it
+        result: Array = scale * np.sqrt(np.sum((v / safe[..., None]) ** 2, axis=-1))
     return result
 
 

@@ -12,7 +12,8 @@ import numpy as np
 
 from . import matrix
 from ._arrays import Array, as_array, safe_norm, unit
-from .quaternion import canonical
+from .errors import NonFiniteError, first_index
+from .quaternion import canonical, rotation_angle
 
 #: Axis reported for the identity rotation, whose axis is undefined.
 IDENTITY_AXIS = (1.0, 0.0, 0.0)
@@ -56,7 +57,7 @@ def from_quaternion(q: Array) -> tuple[Array, Array]:
     """
     q = canonical(q)
     s = safe_norm(q[..., 1:])
-    angle = 2.0 * np.arctan2(s, q[..., 0])
+    angle = rotation_angle(q)
     safe = np.where(s > 0, s, 1.0)
     axis = np.where((s > 0)[..., None], q[..., 1:] / safe[..., None], np.array(IDENTITY_AXIS))
     return axis, angle
@@ -100,8 +101,12 @@ def rotvec_to_quaternion(vector: Any) -> Array:
     """
     r = as_array(vector, (3,), "vector")
     theta = safe_norm(r)
+    if not np.all(np.isfinite(theta)):
+        index = first_index(~np.isfinite(theta))
+        raise NonFiniteError("vector is too long: its length overflows float64", field="vector",
+                             index=index)  # fmt: skip
     small = theta < _SMALL
-    t2 = theta * theta
+    t2 = np.where(small, theta, 0.0) ** 2
     safe = np.where(small, 1.0, theta)
     # sin(θ/2)/θ = 1/2 − θ²/48 + θ⁴/3840 − …
     scale = np.where(small, 0.5 - t2 / 48.0 + t2 * t2 / 3840.0, np.sin(0.5 * safe) / safe)
@@ -116,8 +121,7 @@ def quaternion_to_rotvec(q: Array) -> Array:
     ndarray, shape (..., 3)
     """
     q = canonical(q)
-    s = safe_norm(q[..., 1:])
-    theta = 2.0 * np.arctan2(s, q[..., 0])
+    theta = rotation_angle(q)
     small = theta < _SMALL
     t2 = theta * theta
     safe = np.where(small, 1.0, np.sin(0.5 * theta))

@@ -15,7 +15,7 @@ from numpy.typing import NDArray
 
 
 class RotationError(ValueError):
-    """Base class: the input does not describe a valid rotation or operation."""
+    """The input does not describe a valid rotation or operation."""
 
     code: ClassVar[str] = "invalid-input"
     title: ClassVar[str] = "Invalid input"
@@ -33,36 +33,55 @@ class RotationError(ValueError):
 
 
 class ShapeError(RotationError):
+    """An array does not have the shape the operation needs (e.g. 3 components)."""
+
     code = "invalid-shape"
     title = "Array has the wrong shape"
 
 
 class NonFiniteError(RotationError):
+    """An input is NaN or infinite, or a length computed from it overflows float64."""
+
     code = "non-finite"
     title = "Non-finite number"
 
 
 class ZeroNormError(RotationError):
+    """A quaternion or axis has zero length (every component zero or subnormal), so it has no
+    direction."""
+
     code = "zero-norm"
     title = "Zero-length quaternion or axis"
 
 
 class NotOrthogonalError(RotationError):
+    """A rotation matrix is further from orthonormal than the tolerance; ask for the nearest
+    rotation with "orthonormalize": true."""
+
     code = "not-orthogonal"
     title = "Matrix is not orthonormal"
 
 
 class ImproperRotationError(RotationError):
+    """A matrix has a negative determinant: it mirrors space, which no rotation does (often a
+    left/right-handed mix-up)."""
+
     code = "improper-rotation"
     title = "Matrix is a reflection (determinant -1)"
 
 
 class SingularMatrixError(RotationError):
+    """A matrix flattens space (determinant negligible against its entries); no rotation is near
+    it."""
+
     code = "singular-matrix"
     title = "Matrix is singular"
 
 
 class InvalidSequenceError(RotationError):
+    """An Euler sequence is not three lowercase axes without repeats in a row, or the frame is
+    unknown."""
+
     code = "invalid-sequence"
     title = "Invalid Euler sequence"
 

@@ -151,11 +151,16 @@ def relative(start: Array, end: Array, frame: Frame = "world") -> Array:
     return multiply(conjugate(start), end)
 
 
-def angle_between(p: Array, q: Array) -> Array:
-    """Geodesic angle in [0, π] between the rotations of unit quaternions p and q.
+def rotation_angle(q: Array) -> Array:
+    """Angle in [0, π] of the rotation of unit quaternions: 2·atan2(|v|, |w|).
 
-    Uses 2·atan2(|v|, |w|) of p̄ q, which keeps full relative precision for tiny angles, unlike
-    2·acos(|p·q|).
+    Unlike 2·acos(|w|) this keeps full relative precision for tiny angles, and it ignores the
+    sign of q.
     """
-    r = multiply(conjugate(p), q)
-    return 2.0 * np.arctan2(safe_norm(r[..., 1:]), np.abs(r[..., 0]))
+    result: Array = 2.0 * np.arctan2(safe_norm(q[..., 1:]), np.abs(q[..., 0]))
+    return result
+
+
+def angle_between(p: Array, q: Array) -> Array:
+    """Geodesic angle in [0, π] between the rotations of unit quaternions p and q."""
+    return rotation_angle(multiply(conjugate(p), q))

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import warnings
+import zlib
 from typing import Any
 
 import numpy as np
@@ -55,7 +56,7 @@ def test_single_cardan_to_every_form(client: TestClient) -> None:
 def test_batch_euler_in_and_out_matches_scipy(
     client: TestClient, sequence: str, frame: str, unit: str
 ) -> None:
-    rng = np.random.default_rng(abs(hash((sequence, frame, unit))) % 2**32)
+    rng = np.random.default_rng(zlib.crc32(f"{sequence}{frame}{unit}".encode()))
     ref = Rotation.from_quat(
         random_quaternions(1000, seed=int(rng.integers(1 << 30)))[:, [1, 2, 3, 0]]
     )
@@ -219,3 +220,42 @@ def test_batch_limit(small_client: TestClient) -> None:
                    "limit-exceeded")  # fmt: skip
     assert body["errors"][0]["loc"] == ["body", "rotations"]
     assert "limit of 3" in body["detail"]
+
+
+def test_outputs_have_no_negative_zero(client: TestClient) -> None:
+    r = client.post("/v1/convert", json={"rotation": {"type": "quaternion", "w": 1, "x": -0.0,
+                                                      "y": 0, "z": -0.0}})  # fmt: skip
+    assert "-0.0" not in r.text
+
+
+@pytest.mark.parametrize("angle", [180.0, 179.9999999, 1e-9, 90.0, -270.0])
+def test_degree_paths_match_scipy_near_pi_tiny_and_gimbal(client: TestClient, angle: float) -> None:
+    axis = np.array([0.3, -0.5, 0.8]) / np.linalg.norm([0.3, -0.5, 0.8])
+    ref = Rotation.from_rotvec(axis * angle, degrees=True)
+    body = {"unit": "deg", "preset": "scipy", "to": ["quaternion", "rotation_vector",
+            "axis_angle", "cardan"], "rotations": [
+            {"type": "axis_angle", "axis": list(axis), "angle": angle},
+            {"type": "rotation_vector", "vector": list(axis * angle)},
+            {"type": "cardan", "angles": [10.0, angle, -20.0]}]}  # fmt: skip
+    out = convert(client, body)["rotations"]
+    expected = ref.as_quat()[[3, 0, 1, 2]]
+    for o in out[:2]:
+        assert rotation_distance(quat(o["quaternion"]), expected) < 1e-12
+        rv = np.array(o["rotation_vector"])
+        assert rotation_distance(from_rotvec_deg(rv), expected) < 1e-12
+        aa = o["axis_angle"]
+        assert 0 <= aa["angle"] <= 180
+        assert (
+            rotation_distance(from_rotvec_deg(np.array(aa["axis"]) * aa["angle"]), expected) < 1e-12
+        )
+    cardan_ref = Rotation.from_euler("xyz", [10.0, angle, -20.0], degrees=True)
+    assert rotation_distance(quat(out[2]["quaternion"]), cardan_ref.as_quat()[[3, 0, 1, 2]]) < 1e-12
+    back = out[2]["cardan"]["angles"]
+    tol = 2e-7 if out[2]["cardan"]["gimbal_lock"] else 1e-12  # radians (documented band)
+    assert rotation_distance(Rotation.from_euler("xyz", back, degrees=True).as_quat()[[3, 0, 1, 2]],
+                             cardan_ref.as_quat()[[3, 0, 1, 2]]) < tol  # fmt: skip
+
+
+def from_rotvec_deg(v: np.ndarray) -> np.ndarray:
+    q: np.ndarray = Rotation.from_rotvec(v, degrees=True).as_quat()[[3, 0, 1, 2]]
+    return q

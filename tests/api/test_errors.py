@@ -197,3 +197,44 @@ def test_every_domain_error_is_a_documented_problem_type() -> None:
         cls = pending.pop()
         assert PROBLEM_TYPES[cls.code][0] == 422, cls
         pending.extend(cls.__subclasses__())
+
+
+def test_loc_is_a_path_into_the_body_even_with_confusing_keys(client: TestClient) -> None:
+    body = problem(client.post("/v1/convert", json={"single": 1, "rotation": {"type": "cardan",
+                   "angles": [0, 0, 0]}}), 422, "validation-error")  # fmt: skip
+    assert body["errors"][0]["loc"] == ["body", "single"]
+    body = problem(client.post("/v1/convert", json={"rotation": {"type": "cardan", "angles": [
+        0, 0, "x"]}, "batch": {}}), 422, "validation-error")  # fmt: skip
+    assert {tuple(e["loc"]) for e in body["errors"]} == {("body", "rotation", "angles", 2),
+                                                         ("body", "batch")}  # fmt: skip
+    body = problem(client.post("/v1/convert", json=[]), 422, "validation-error")
+    assert body["errors"][0]["loc"] == ["body"]
+
+
+def test_first_bad_rotation_in_request_order_is_reported(client: TestClient) -> None:
+    rotations = [
+        {"type": "quaternion", "w": 1, "x": 0, "y": 0, "z": 0},
+        {"type": "axis_angle", "axis": [0, 0, 0], "angle": 1},
+        {"type": "quaternion", "w": 0, "x": 0, "y": 0, "z": 0},
+    ]
+    body = problem(client.post("/v1/convert", json={"rotations": rotations}), 422, "zero-norm")
+    assert body["errors"][0]["loc"] == ["body", "rotations", 1, "axis"]
+
+
+def test_overflowing_rotation_vector_is_a_located_domain_error(client: TestClient) -> None:
+    r = client.post(
+        "/v1/convert",
+        json={"rotation": {"type": "rotation_vector", "vector": [1.7e308, 0, 1.7e308]}},
+    )
+    body = problem(r, 422, "non-finite")
+    assert body["errors"][0]["loc"] == ["body", "rotation", "vector"]
+    r = client.post(
+        "/v1/convert", json={"rotation": {"type": "rotation_vector", "vector": [1e200, 0, 0]}}
+    )
+    assert r.status_code == 200  # huge but finite: a valid (if meaningless) rotation
+
+
+def test_head_healthz(client: TestClient) -> None:
+    r = client.head("/healthz")
+    assert r.status_code == 200
+    assert r.content == b""

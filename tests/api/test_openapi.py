@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from typing import Any
 
+import jsonschema_rs
 import pytest
 from fastapi.testclient import TestClient
 from pydantic import TypeAdapter
@@ -20,6 +21,11 @@ def spec(client: TestClient) -> dict[str, Any]:
     assert r.status_code == 200
     out: dict[str, Any] = r.json()
     return out
+
+
+def schema_validator(spec: dict[str, Any], schema: dict[str, Any]) -> Any:
+    """A JSON Schema validator for ``schema`` whose $refs point into the OpenAPI components."""
+    return jsonschema_rs.validator_for({**schema, "components": spec["components"]})
 
 
 def operations(spec: dict[str, Any]) -> list[tuple[str, str, dict[str, Any]]]:
@@ -51,11 +57,17 @@ def test_every_json_operation_has_working_examples(
         assert content["examples"], path
         doc = DOCS[op["operationId"]]
         response = TypeAdapter[Any](doc.response)
+        request_schema = schema_validator(spec, content["schema"])
+        response_schema = schema_validator(
+            spec, op["responses"]["200"]["content"]["application/json"]["schema"]
+        )
         for name, example in content["examples"].items():
             assert example["summary"], (path, name)
+            request_schema.validate(example["value"])
             r = client.post(path, json=example["value"])
             assert r.status_code == 200, (path, name, r.text)
             response.validate_python(r.json())
+            response_schema.validate(r.json())
             assert "null" not in r.text
             seen += 1
     assert seen >= 6
@@ -106,3 +118,16 @@ def test_healthz(client: TestClient) -> None:
     r = client.get("/healthz")
     assert r.status_code == 200
     assert r.json() == {"status": "ok"}
+
+
+def test_error_bodies_match_the_problem_schema(client: TestClient, spec: dict[str, Any]) -> None:
+    validator = schema_validator(spec, {"$ref": "#/components/schemas/Problem"})
+    for r in (
+        client.post("/v1/convert", content=b"{", headers={"content-type": "application/json"}),
+        client.post(
+            "/v1/convert", json={"rotation": {"type": "quaternion", "w": 0, "x": 0, "y": 0, "z": 0}}
+        ),
+        client.get("/v1/convert"),
+        client.get("/nowhere"),
+    ):
+        validator.validate(r.json())

@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
 from service.core import axis_angle, euler, handedness, matrix, quaternion
+from service.core.errors import ZeroNormError
 
 from ..helpers import rotation_distance
 from ..strategies import euler_angles, frames, points, quaternions, sequences, vectors_conventions
@@ -61,12 +63,15 @@ def test_rotation_vector_and_axis_angle_round_trips(q: np.ndarray) -> None:
     assert rotation_distance(axis_angle.to_quaternion(axis, angle), q) < TOL
 
 
-@given(st.lists(finite := st.floats(-1e6, 1e6, allow_nan=False), min_size=4, max_size=4))
+@given(st.lists(st.floats(-1e300, 1e300, allow_nan=False, allow_subnormal=True), min_size=4,
+                max_size=4))  # fmt: skip
 def test_normalize_gives_unit_norm_or_rejects_zero(values: list[float]) -> None:
     q = np.array(values)
     if np.max(np.abs(q)) < np.finfo(float).tiny:
-        return
-    assert abs(np.linalg.norm(quaternion.normalize(q)) - 1) < 1e-15
+        with pytest.raises(ZeroNormError):
+            quaternion.normalize(q)
+    else:
+        assert abs(np.linalg.norm(quaternion.normalize(q)) - 1) < 1e-15
 
 
 @given(quaternions(), points())
@@ -78,6 +83,11 @@ def test_handedness_twice_is_identity(q: np.ndarray, p: np.ndarray) -> None:
     axis, angle = axis_angle.from_quaternion(q)
     twice = handedness.mirror_axis_angle(*handedness.mirror_axis_angle(axis, angle))
     np.testing.assert_array_equal(twice[0], axis)
+    np.testing.assert_array_equal(twice[1], angle)
+    for sequence in euler.SEQUENCES:
+        a, _ = euler.from_quaternion(q, sequence, "extrinsic")
+        back = handedness.mirror_euler(handedness.mirror_euler(a, sequence), sequence)
+        np.testing.assert_array_equal(back, a)
 
 
 @given(quaternions(), points(), sequences, frames)
@@ -100,9 +110,10 @@ def test_handedness_rules_agree_with_each_other(
     axis, angle = axis_angle.from_quaternion(q)
     max_, mangle = handedness.mirror_axis_angle(axis, angle)
     assert rotation_distance(axis_angle.to_quaternion(max_, mangle), m) < TOL
-    angles, _ = euler.from_quaternion(q, sequence, frame)  # type: ignore[arg-type]
+    angles, locked = euler.from_quaternion(q, sequence, frame)  # type: ignore[arg-type]
     mirrored = euler.to_quaternion(handedness.mirror_euler(angles, sequence), sequence, frame)  # type: ignore[arg-type]
-    assert rotation_distance(mirrored, m) < 1e-6  # within the gimbal band; TOL elsewhere
+    # the extracted angles carry the documented gimbal-band error; the mirror rule adds none
+    assert rotation_distance(mirrored, m) < (2 * euler.GIMBAL_LOCK_TOLERANCE if locked else TOL)
 
 
 @given(quaternions(), quaternions(), quaternions())

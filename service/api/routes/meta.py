@@ -23,6 +23,10 @@ async def healthz() -> HealthResponse:
     return HealthResponse(status="ok")
 
 
+# Some probes use HEAD; it answers like GET without a body (not listed separately in OpenAPI).
+router.add_api_route("/healthz", healthz, methods=["HEAD"], include_in_schema=False)
+
+
 @router.get(
     "/problems/{code}",
     summary="Describe a problem type",

@@ -116,7 +116,7 @@ def rotate(body: RotateRequest, settings: Settings) -> dict[str, Any]:
     check_count(len(body.points), settings.max_points, ("body", "points"), "points")
     conv = resolve(body)
     q = to_quaternion(body.rotation, ("body", "rotation"), conv, settings)
-    points = quaternion.apply(q, points_in(body.points, conv))
+    points = quaternion.apply(q, points_in(body.points, conv)) + 0.0  # no -0.0 in outputs
     return {"points": points, "conventions": conv.echo()}
 
 
