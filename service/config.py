@@ -2,13 +2,53 @@
 
 from __future__ import annotations
 
+import os
 from functools import lru_cache
+from pathlib import Path
 from typing import Literal
 
 from pydantic import Field
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 LogLevel = Literal["critical", "error", "warning", "info", "debug", "trace"]
+MAX_WORKERS = 64
+
+
+def available_cpus(cgroup: Path = Path("/sys/fs/cgroup")) -> int:
+    """CPUs this process may use: its CPU affinity (``taskset``, a cpuset), capped by the cgroup CPU
+    quota that ``docker run --cpus`` or a Kubernetes CPU limit sets, rounded down, at least 1.
+
+    ``os.cpu_count()`` alone counts the host's CPUs, so a container limited to 1 CPU on a 32-core
+    node would start 32 workers that the quota then throttles.
+    """
+    try:
+        cpus = len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        cpus = os.cpu_count() or 1
+    quota = _cgroup_cpu_quota(cgroup)
+    if quota is not None:
+        cpus = min(cpus, int(quota))
+    return max(1, cpus)
+
+
+def _cgroup_cpu_quota(root: Path) -> float | None:
+    """The CPU quota in CPUs, from cgroup v2 ``cpu.max`` or v1 ``cpu.cfs_quota_us`` / ``period``
+    as a container sees its own cgroup; None when unlimited or unreadable."""
+    try:
+        quota, period = (root / "cpu.max").read_text().split()
+        return None if quota == "max" else int(quota) / int(period)
+    except (OSError, ValueError):
+        pass
+    try:
+        quota_us = int((root / "cpu" / "cpu.cfs_quota_us").read_text())
+        period_us = int((root / "cpu" / "cpu.cfs_period_us").read_text())
+    except (OSError, ValueError):
+        return None
+    return quota_us / period_us if quota_us > 0 and period_us > 0 else None
+
+
+def _default_workers() -> int:
+    return min(available_cpus(), MAX_WORKERS)
 
 
 class Settings(BaseSettings):
@@ -18,8 +58,42 @@ class Settings(BaseSettings):
 
     host: str = Field("127.0.0.1", description="Interface to listen on.")
     port: int = Field(8000, ge=1, le=65535, description="TCP port.")
-    workers: int = Field(1, ge=1, le=64, description="uvicorn worker processes.")
+    workers: int = Field(
+        default_factory=_default_workers,
+        ge=1,
+        le=MAX_WORKERS,
+        description="uvicorn worker processes (default: the CPUs the process may use).",
+    )
     log_level: LogLevel = Field("info", description="uvicorn log level.")
+    keep_alive_timeout: int = Field(
+        5, ge=1, description="Seconds an idle keep-alive connection is kept open."
+    )
+    connection_max_age: int | None = Field(
+        None,
+        ge=1,
+        description="Close a connection after its next response once it is this many seconds old "
+        "(minus up to 10 % jitter), so long-lived clients spread over workers and replicas again.",
+    )
+    graceful_timeout: int = Field(
+        8,
+        ge=1,
+        description="Seconds that in-flight requests get to finish after SIGTERM before they are "
+        "cancelled (below Docker's 10 s stop timeout).",
+    )
+    limit_concurrency: int | None = Field(
+        None,
+        ge=1,
+        description="uvicorn's cap on connections + tasks per worker, beyond which it answers a "
+        "plain 503 (default: none).",
+    )
+    proxy_headers: bool = Field(
+        True,
+        description="Trust X-Forwarded-For / X-Forwarded-Proto from forwarded_allow_ips.",
+    )
+    forwarded_allow_ips: str = Field(
+        "127.0.0.1,::1",
+        description="Comma-separated IPs or networks whose proxy headers are trusted, or *.",
+    )
 
     max_rotations: int = Field(
         10_000, ge=1, description="Rotations per request (convert batch, compose)."

@@ -1,9 +1,6 @@
-"""Application factory and the ``rotation-service`` console script."""
+"""Application factory (the ``rotation-service`` console script is in ``service.server``)."""
 
 from __future__ import annotations
-
-import signal
-from types import FrameType
 
 from fastapi import FastAPI
 
@@ -41,29 +38,3 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.include_router(rotations.router, prefix="/v1")
     openapi.install(app)
     return app
-
-
-def _exit_cleanly(signum: int, frame: FrameType | None) -> None:
-    raise SystemExit(0)
-
-
-def run() -> None:
-    """Console script: serve with uvicorn using host, port, workers and log level from settings.
-
-    On SIGTERM uvicorn stops accepting connections, lets in-flight requests finish, then
-    re-raises the signal to the handler that was installed before it. That handler is ours and
-    exits with status 0, which is what process supervisors (Docker, Kubernetes) read as a clean
-    stop; without it a single-worker server would die "killed by SIGTERM" (status -15).
-    """
-    import uvicorn
-
-    signal.signal(signal.SIGTERM, _exit_cleanly)
-    settings = get_settings()
-    uvicorn.run(
-        "service.main:create_app",
-        factory=True,
-        host=settings.host,
-        port=settings.port,
-        workers=settings.workers,
-        log_level=settings.log_level,
-    )

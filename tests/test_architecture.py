@@ -37,6 +37,11 @@ def test_service_does_not_load_scipy() -> None:
     assert "scipy" not in loaded_top_level_modules("import service.main")
 
 
+def test_console_script_module_loads_no_numpy() -> None:
+    """service.server sets the BLAS thread variables, which NumPy reads once on first import."""
+    assert "numpy" not in loaded_top_level_modules("import service.server")
+
+
 def test_core_sources_import_only_numpy_and_stdlib() -> None:
     allowed = {"numpy", "__future__", "typing", "dataclasses", "collections", "functools", "math"}
     for path in (ROOT / "service" / "core").glob("*.py"):

@@ -1,0 +1,53 @@
+"""The ``rotation-service`` console script: uvicorn serving ``create_app`` with the settings.
+
+This module must not import NumPy, directly or through ``service.main``, before the thread
+variables below are set: OpenBLAS and OpenMP read them once, when NumPy is first imported. With
+their default of one thread per CPU in every worker, large batches on 2 workers ran 4x slower
+(the workers' BLAS threads fight over the same CPUs). Worker processes are spawned with this
+process's environment, so they inherit the values. An explicit setting in the environment wins.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+from types import FrameType
+
+from .config import get_settings  # pydantic only: tests/test_architecture.py checks no NumPy
+
+BLAS_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+for _name in BLAS_THREAD_VARIABLES:
+    os.environ.setdefault(_name, "1")
+
+
+def _exit_cleanly(signum: int, frame: FrameType | None) -> None:
+    raise SystemExit(0)
+
+
+def run() -> None:
+    """Serve until SIGTERM or SIGINT.
+
+    On SIGTERM uvicorn stops accepting connections, lets in-flight requests finish (for at most
+    ``graceful_timeout`` seconds), then re-raises the signal to the handler that was installed
+    before it. That handler is ours and exits with status 0, which is what process supervisors
+    (Docker, Kubernetes) read as a clean stop; without it a single-worker server would die
+    "killed by SIGTERM" (status -15, or 143 in a container).
+    """
+    import uvicorn
+
+    signal.signal(signal.SIGTERM, _exit_cleanly)
+    settings = get_settings()
+    uvicorn.run(
+        "service.main:create_app",
+        factory=True,
+        host=settings.host,
+        port=settings.port,
+        workers=settings.workers,
+        log_level=settings.log_level,
+        timeout_keep_alive=settings.keep_alive_timeout,
+        limit_connection_max_age=settings.connection_max_age,
+        timeout_graceful_shutdown=settings.graceful_timeout,
+        limit_concurrency=settings.limit_concurrency,
+        proxy_headers=settings.proxy_headers,
+        forwarded_allow_ips=settings.forwarded_allow_ips,
+    )
