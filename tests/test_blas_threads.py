@@ -14,6 +14,7 @@ import pytest
 
 from service.server import BLAS_THREAD_VARIABLES
 
+from .test_config import AFFINITY
 from .test_server import SCRIPT, free_port, wait_healthy
 
 POOLS = "import json, threadpoolctl; print(json.dumps(threadpoolctl.threadpool_info()))"
@@ -39,7 +40,7 @@ def test_entry_point_module_limits_blas_to_one_thread() -> None:
     }
 
 
-@pytest.mark.skipif(len(os.sched_getaffinity(0)) < 2, reason="one CPU: the default is 1 anyway")
+@pytest.mark.skipif(AFFINITY < 2, reason="one CPU: OpenBLAS starts one thread anyway")
 def test_without_the_entry_point_numpy_would_use_every_cpu() -> None:
     """The control: the check above would fail if the variables were set too late."""
     pools = thread_pools("import service.main, service.server", clean_env())
@@ -65,6 +66,7 @@ def maps(pid: int) -> str:
         return ""
 
 
+@pytest.mark.skipif(not Path("/proc/self/maps").exists(), reason="reads the workers' /proc")
 def test_spawned_workers_load_openblas_with_one_thread() -> None:
     port = free_port()
     env = {

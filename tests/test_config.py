@@ -14,7 +14,7 @@ import uvicorn
 from service import server
 from service.config import MAX_WORKERS, Settings, available_cpus, get_settings
 
-AFFINITY = len(os.sched_getaffinity(0))
+AFFINITY = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
 
 
 def cgroup(tmp_path: Path, files: dict[str, str]) -> Path:

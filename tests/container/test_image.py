@@ -43,7 +43,7 @@ HARDENED = [
     "--security-opt",
     "no-new-privileges",
 ]
-CPUS = min(2, len(os.sched_getaffinity(0)))  # workers the main container should start
+CPUS = min(2, os.cpu_count() or 1)  # workers the main container should start
 
 
 def docker(
