@@ -44,11 +44,15 @@ class Server:
 
 
 @contextmanager
-def serve(timeout: float = 30, **settings: str) -> Iterator[Server]:
-    """Run ``rotation-service`` with ROTATION_<NAME> settings; stop it on exit."""
+def serve(
+    timeout: float = 30, environ: dict[str, str] | None = None, **settings: str
+) -> Iterator[Server]:
+    """Run ``rotation-service`` with ROTATION_<NAME> settings on top of ``environ`` (default:
+    this process's environment); stop it on exit."""
     port = free_port()
-    env = {**os.environ, "ROTATION_HOST": "127.0.0.1", "ROTATION_PORT": str(port),
-           "ROTATION_LOG_LEVEL": "warning", "ROTATION_ACCESS_LOG": "false"}  # fmt: skip
+    env = {**(os.environ if environ is None else environ), "ROTATION_HOST": "127.0.0.1",
+           "ROTATION_PORT": str(port), "ROTATION_LOG_LEVEL": "warning",
+           "ROTATION_ACCESS_LOG": "false"}  # fmt: skip
     env.update({f"ROTATION_{k.upper()}": v for k, v in settings.items()})
     process = subprocess.Popen(
         [str(SCRIPT)], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE

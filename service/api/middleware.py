@@ -162,7 +162,7 @@ def install(app: FastAPI, settings: Settings) -> None:
     app.add_middleware(BodyLimits, max_bytes=settings.max_body_bytes, timeout=settings.body_timeout)
     if settings.api_keys:
         app.add_middleware(ApiKeyAuth, keys=list(settings.api_keys))
-    app.add_middleware(ConcurrencyLimit, limit=settings.max_concurrency)
+    app.add_middleware(ConcurrencyLimit, limit=settings.max_in_flight)
     if settings.cors_origins:
         app.add_middleware(
             CORSMiddleware,

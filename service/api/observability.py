@@ -149,21 +149,27 @@ class RequestContext:
             labels = (route, scope["method"], str(status))
             self.metrics.requests.labels(*labels).inc()
             self.metrics.latency.labels(*labels).observe(elapsed)
-            client = scope.get("client")
-            access_log.info(
-                "request",
-                extra={
-                    "fields": {
-                        "request_id": request_id,
-                        "method": scope["method"],
-                        "path": scope["path"],
-                        "route": route,
-                        "status": status,
-                        "duration_ms": round(elapsed * 1e3, 3),
-                        "client": f"{client[0]}:{client[1]}" if client else None,
-                    }
-                },
-            )
+            # probes every few seconds would drown the log; they are still counted above
+            if scope["path"] != "/healthz" or status != 200:
+                self._log(scope, request_id, route, status, elapsed)
+
+    @staticmethod
+    def _log(scope: Scope, request_id: str, route: str, status: int, elapsed: float) -> None:
+        client = scope.get("client")
+        access_log.info(
+            "request",
+            extra={
+                "fields": {
+                    "request_id": request_id,
+                    "method": scope["method"],
+                    "path": scope["path"],
+                    "route": route,
+                    "status": status,
+                    "duration_ms": round(elapsed * 1e3, 3),
+                    "client": f"{client[0]}:{client[1]}" if client else None,
+                }
+            },
+        )
 
 
 router = APIRouter(tags=["service"])
