@@ -67,6 +67,13 @@ class InvalidSequenceError(RotationError):
     title = "Invalid Euler sequence"
 
 
+class InvalidInertiaError(RotationError):
+    """The inertia is not a symmetric positive-definite tensor (or positive principal moments)."""
+
+    code = "invalid-inertia"
+    title = "Inertia is not symmetric positive definite"
+
+
 def first_index(bad: NDArray[np.bool_]) -> tuple[int, ...]:
     """Batch index of the first True entry of ``bad`` (``()`` for a 0-d mask)."""
     if bad.ndim == 0:

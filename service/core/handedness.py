@@ -23,6 +23,13 @@ def mirror_points(points: Array) -> Array:
     return result
 
 
+def mirror_axial(v: Array) -> Array:
+    """(x, y, z) -> (−x, −y, z) for axial vectors, shape (..., 3): rotation vectors, angular
+    velocities and angular momenta (v -> −S v, since a mirror reverses the sense of turning)."""
+    result: Array = v * _MIRROR_QUATERNION[1:]
+    return result
+
+
 def mirror_quaternion(q: Array) -> Array:
     """(w, x, y, z) -> (w, −x, −y, z); shape (..., 4)."""
     result: Array = q * _MIRROR_QUATERNION
@@ -37,8 +44,7 @@ def mirror_matrix(R: Array) -> Array:
 
 def mirror_axis_angle(axis: Array, angle: Array) -> tuple[Array, Array]:
     """(axis (x, y, z), θ) -> (axis (−x, −y, z), θ). Rotation vectors use the same rule."""
-    mirrored: Array = axis * _MIRROR_QUATERNION[1:]
-    return mirrored, angle
+    return mirror_axial(axis), angle
 
 
 def mirror_euler(angles: Array, sequence: str) -> Array:

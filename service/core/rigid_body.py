@@ -1,0 +1,245 @@
+"""The torque-free rigid body (CONVENTIONS.md section 10): L = I ω is conserved in the world frame.
+
+Frames. The orientation q carries body coordinates to world coordinates (v_world = q v_body q̄).
+"Body" components are along the body's own axes, in which the inertia tensor I is given and
+constant; "world" components are along the fixed axes. ω_world = q ω_body q̄, L = I ω_body in
+body components, and its world components q L q̄ do not change without torque.
+
+Integrator. A Lie–Poisson splitting of the kinetic energy into exactly solvable parts (McLachlan,
+"Explicit Lie-Poisson integration and the Euler equations", Phys. Rev. Lett. 71, 1993; Dullweber,
+Leimkuhler & McLachlan, J. Chem. Phys. 107, 1997; Hairer, Lubich & Wanner, "Geometric Numerical
+Integration", 2nd ed., section VII.5). In principal axes with the middle moment I_m,
+
+    H = |L|² / (2 I_m) + (1/I_a − 1/I_m) L_a² / 2 + (1/I_b − 1/I_m) L_b² / 2.
+
+The first term depends on |L| only; its flow is a rotation about the fixed world L, which commutes
+with the rest and is applied in closed form at every frame. The flow of each other term is a turn
+of the body about one of its principal axes, which turns body L the opposite way: both are exact
+rotations, so |L| and world L are conserved to rounding whatever the step. The two terms are
+composed by Strang splitting raised to fourth order by Yoshida's triple jump (Phys. Lett. A 150,
+1990): symplectic and time-reversible, so the energy error stays bounded (no drift) and scales as
+dt⁴; splitting off the middle moment makes its constant small. Measured over 10,000 steps of 1 %
+of the rotation period: world L within ~3e-13 relative, energy within ~3e-8 relative (Strang alone
+leaves ~3e-5 in the energy; RK4 on Euler's equations drifts in both).
+
+The only sequential part is the body's angular momentum in principal axes (three numbers, seven
+sub-turns per step), run as plain floats: NumPy's per-call overhead on 3-vectors would make it
+about ten times slower. The orientations are then rebuilt from the recorded sub-turn angles for
+all steps at once (a prefix product, :func:`service.core.motion.cumulative`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from math import cos, sin
+from typing import Any
+
+import numpy as np
+
+from . import axis_angle, matrix, quaternion
+from ._arrays import Array, as_array
+from .errors import InvalidInertiaError, NonFiniteError, RotationError, ShapeError
+from .motion import cumulative
+
+#: Largest accepted asymmetry max |I − Iᵀ| of an inertia tensor, relative to max |I|.
+SYMMETRY_TOLERANCE = 1e-9
+#: A tensor's smallest eigenvalue must exceed this fraction of the largest (its eigenvalues carry
+#: rounding errors of about 1e-16 max |I|, so a smaller one is not distinguishable from zero).
+DEFINITENESS_TOLERANCE = 1e-12
+
+# Yoshida's triple jump S(w₁h) S(w₀h) S(w₁h) of the Strang step S(τ) = A(τ/2) B(τ) A(τ/2); the
+# inner A halves merge, leaving seven sub-flows A B A B A B A per step, with these durations / h.
+_W1 = 1.0 / (2.0 - 2.0 ** (1.0 / 3.0))
+_W0 = 1.0 - 2.0 * _W1
+_A_TIMES = (_W1 / 2, (_W1 + _W0) / 2, (_W0 + _W1) / 2, _W1 / 2)
+_B_TIMES = (_W1, _W0, _W1)
+
+
+@dataclass(frozen=True)
+class Motion:
+    """Frames 0 .. steps of a torque-free rigid body (radians, the inertia's units)."""
+
+    time: Array  #: (n,) t = k dt
+    rotation: Array  #: (n, 4) unit quaternions, body -> world
+    omega_body: Array  #: (n, 3) angular velocity, body components
+    omega_world: Array  #: (n, 3) angular velocity, world components
+    momentum: Array  #: (n, 3) angular momentum L, world components
+    energy: Array  #: (n,) kinetic energy ½ ω·Iω
+    moments: Array  #: (3,) principal moments
+    axes: Array  #: (3, 3) principal axes as rows, in body components (a proper rotation)
+
+
+def principal(inertia: Any) -> tuple[Array, Array]:
+    """Principal moments and axes of an inertia tensor given in body axes.
+
+    Parameters
+    ----------
+    inertia : array_like, shape (3,) or (3, 3)
+        Principal moments (the body axes are the principal axes), or a full tensor, which must
+        be symmetric (within :data:`SYMMETRY_TOLERANCE`) and positive definite. Real bodies also
+        satisfy the triangle inequality I₁ + I₂ >= I₃; that is not required.
+
+    Returns
+    -------
+    moments : ndarray, shape (3,)
+    axes : ndarray, shape (3, 3)
+        Rows are unit principal axes in body components, with det +1, so that
+        I = axesᵀ diag(moments) axes.
+
+    Raises
+    ------
+    InvalidInertiaError
+        A moment or eigenvalue is not positive, or the tensor is not symmetric.
+    """
+    a = as_array(inertia, (), "inertia")
+    if a.shape == (3,):
+        moments = a
+        if (moments <= 0).any():
+            i = int(np.argmax(moments <= 0))
+            raise InvalidInertiaError(
+                f"principal moments must be positive, got {moments[i]:g}",
+                field="inertia",
+                index=(i,),
+            )
+        return moments, np.eye(3)
+    if a.shape != (3, 3):
+        raise ShapeError(
+            f"inertia must be 3 principal moments or a 3x3 tensor, got shape {a.shape}",
+            field="inertia",
+        )
+    scale = float(np.max(np.abs(a)))
+    asymmetry = float(np.max(np.abs(a - a.T)))
+    if asymmetry > SYMMETRY_TOLERANCE * scale:
+        raise InvalidInertiaError(
+            f"inertia tensor is not symmetric (max |I − Iᵀ| = {asymmetry:.3g})", field="inertia"
+        )
+    moments, V = np.linalg.eigh(0.5 * (a + a.T))
+    if moments[0] <= DEFINITENESS_TOLERANCE * max(moments[2], 0.0):
+        raise InvalidInertiaError(
+            f"inertia tensor is not positive definite (eigenvalues {moments.tolist()})",
+            field="inertia",
+        )
+    if np.linalg.det(V) < 0:
+        V[:, 2] = -V[:, 2]
+    return moments, np.ascontiguousarray(V.T)
+
+
+def _spin(L: Array, moments: Array, dt: float, steps: int) -> tuple[Array, Array, int]:
+    """Run the splitting on the principal-axis angular momentum.
+
+    Returns the sub-turn angles (steps, 7), the momentum after every step (steps, 3) and the
+    index m of the middle moment. Sub-turns alternate about principal axes a = m + 1 and
+    b = m + 2 (mod 3), a cyclic relabelling, so (a, b, m) is a right-handed triple.
+    """
+    m = int(np.argsort(moments)[1])
+    a, b = (m + 1) % 3, (m + 2) % 3
+    ca = 1.0 / moments[a] - 1.0 / moments[m]
+    cb = 1.0 / moments[b] - 1.0 / moments[m]
+    ta = [float(ca * t * dt) for t in _A_TIMES]
+    tb = [float(cb * t * dt) for t in _B_TIMES]
+    x, y, z = float(L[a]), float(L[b]), float(L[m])
+    out: list[float] = []
+    record = out.extend
+    for _ in range(steps):
+        # A: ω = ca x e_a for a time τ turns the body by φ = ca x τ about e_a and body L by −φ.
+        p1 = ta[0] * x
+        c, s = cos(p1), sin(p1)
+        y, z = c * y + s * z, c * z - s * y
+        p2 = tb[0] * y  # B: the same about e_b
+        c, s = cos(p2), sin(p2)
+        z, x = c * z + s * x, c * x - s * z
+        p3 = ta[1] * x
+        c, s = cos(p3), sin(p3)
+        y, z = c * y + s * z, c * z - s * y
+        p4 = tb[1] * y
+        c, s = cos(p4), sin(p4)
+        z, x = c * z + s * x, c * x - s * z
+        p5 = ta[2] * x
+        c, s = cos(p5), sin(p5)
+        y, z = c * y + s * z, c * z - s * y
+        p6 = tb[2] * y
+        c, s = cos(p6), sin(p6)
+        z, x = c * z + s * x, c * x - s * z
+        p7 = ta[3] * x
+        c, s = cos(p7), sin(p7)
+        y, z = c * y + s * z, c * z - s * y
+        record((p1, p2, p3, p4, p5, p6, p7, x, y, z))
+    rows = np.array(out).reshape(steps, 10)
+    momentum = np.empty((steps, 3))
+    momentum[:, [a, b, m]] = rows[:, 7:]
+    return rows[:, :7], momentum, m
+
+
+def simulate(
+    inertia: Any,
+    rotation: Array,
+    omega: Any,
+    dt: float,
+    steps: int,
+    *,
+    omega_frame: quaternion.Frame = "body",
+) -> Motion:
+    """Integrate a torque-free rigid body for ``steps`` steps of ``dt`` (see the module doc).
+
+    Parameters
+    ----------
+    inertia : array_like, shape (3,) or (3, 3)
+        Principal moments or a symmetric positive-definite tensor, in body axes (see
+        :func:`principal`).
+    rotation : ndarray, shape (4,)
+        Initial orientation, body -> world (unit quaternion).
+    omega : array_like, shape (3,)
+        Initial angular velocity, radians per unit time, in ``omega_frame`` components.
+    dt : float
+        Step, > 0.
+    steps : int
+        Number of steps, >= 0.
+
+    Returns
+    -------
+    Motion
+        ``steps + 1`` frames, frame 0 the initial state.
+    """
+    if not (np.isfinite(dt) and dt > 0):
+        raise RotationError(f"dt must be a positive finite number, got {dt!r}", field="dt")
+    moments, axes = principal(inertia)
+    w = as_array(omega, (3,), "omega")
+    if omega_frame == "world":
+        w = quaternion.apply(quaternion.conjugate(rotation), w)
+    to_principal = matrix.to_quaternion(axes.T, vectors="column")  # principal -> body
+    L0 = moments * (axes @ w)
+    if not np.isfinite(L0).all():
+        raise NonFiniteError("the angular momentum I ω overflows float64", field="omega")
+    angles, momentum, m = _spin(L0, moments, dt, steps)
+
+    start = quaternion.multiply(rotation, to_principal)  # principal -> world
+    # Each step turns the body about principal axes a, b, a, b, a, b, a (body frame: q E₁ ⋯ E₇).
+    a, b = (m + 1) % 3, (m + 2) % 3
+    turn = np.zeros((steps, 4))
+    per_step = np.concatenate([start[None], quaternion.identity((steps,))])
+    for k in range(7):
+        turn[:, 1:] = 0.0
+        turn[:, 0] = np.cos(0.5 * angles[:, k])
+        turn[:, 1 + (b if k % 2 else a)] = np.sin(0.5 * angles[:, k])
+        per_step[1:] = quaternion.multiply(per_step[1:], turn)
+    q = cumulative(per_step, quaternion.multiply, "body")
+    L_principal = np.concatenate([L0[None], momentum])
+    time: Array = np.arange(steps + 1, dtype=np.float64) * dt
+    L_world = quaternion.apply(start, L0)
+    # The |L|²/(2 I_m) part: a turn about the fixed world L by |L| t / I_m.
+    precession = axis_angle.rotvec_to_quaternion(L_world[None, :] * (time / moments[m])[:, None])
+    q = quaternion.multiply(precession, q)
+    body = quaternion.multiply(q, quaternion.conjugate(to_principal))
+
+    omega_principal = L_principal / moments
+    omega_body = omega_principal @ axes
+    return Motion(
+        time=time,
+        rotation=body / quaternion.norm(body)[:, None],
+        omega_body=omega_body,
+        omega_world=quaternion.apply(q, omega_principal),
+        momentum=quaternion.apply(q, L_principal),
+        energy=0.5 * np.sum(L_principal * omega_principal, axis=1),
+        moments=moments,
+        axes=axes,
+    )
