@@ -9,7 +9,7 @@ from fastapi import FastAPI
 
 from . import __version__
 from .api import errors, openapi
-from .api.routes import meta, rotations
+from .api.routes import meta, motion, rotations
 from .config import Settings, get_settings
 
 DESCRIPTION = """
@@ -39,6 +39,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     errors.install(app)
     app.include_router(meta.router)
     app.include_router(rotations.router, prefix="/v1")
+    app.include_router(motion.router, prefix="/v1")
     openapi.install(app)
     return app
 

@@ -105,7 +105,9 @@ def _json_path(loc: Sequence[str | int], document: Any) -> Loc:
     pydantic inserts the tag of a discriminated union into locations (``rotation.quaternion.w``
     for the ``w`` of a rotation tagged ``"quaternion"``); a client wants the path of the value
     in what it sent (``rotation.w``). A segment is a tag when it equals the ``type`` of the
-    object it stands in, or when it is not a key of that object and more segments follow.
+    object it stands in, or when it is not a key of that object and more segments follow, or
+    when it is a string where the document has a list (a union of array shapes, e.g. ``moments``
+    or ``tensor`` for an inertia given as [I1, I2, I3] or as a 3x3 tensor).
     """
     path: list[str | int] = []
     node = document
@@ -119,6 +121,8 @@ def _json_path(loc: Sequence[str | int], document: Any) -> Loc:
                 tag_skipped = True
                 continue
             node = node.get(part)
+        elif isinstance(node, list) and isinstance(part, str):
+            continue
         elif isinstance(node, list) and isinstance(part, int) and 0 <= part < len(node):
             node = node[part]
         else:

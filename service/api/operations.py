@@ -10,6 +10,11 @@ twice as fast as FastAPI's default ``json.loads`` + validation, and precise abou
 is. The response is encoded once by orjson, NumPy arrays included, without ``jsonable_encoder``.
 orjson writes a non-finite float as ``null``; no response of this API contains ``null``, so one in
 the output means a result overflowed, and the request gets a 422 instead of a silent ``null``.
+
+An operation registered with ``offload=True`` is the exception: its handler and the encoding run
+in the thread pool (``run_in_threadpool``), because at its limits it legitimately takes longer
+than a few tens of milliseconds (an integrator's sequential time loop, or rendering 100,000
+frames) and would otherwise stall every other request on the event loop meanwhile.
 """
 
 from __future__ import annotations
@@ -23,6 +28,7 @@ import orjson
 from fastapi import APIRouter, Request
 from fastapi.responses import Response
 from pydantic import TypeAdapter, ValidationError
+from starlette.concurrency import run_in_threadpool
 
 from ..config import Settings
 from .errors import ApiError, from_validation_error, item
@@ -97,17 +103,28 @@ def operation(
     description: str,
     examples: dict[str, Any],
     errors: tuple[int, ...] = JSON_ERRORS,
+    offload: bool = False,
 ) -> Callable[[Handler], Handler]:
-    """Register ``handler(body, settings) -> payload`` as ``POST path`` (see the module doc)."""
+    """Register ``handler(body, settings) -> payload`` as ``POST path`` (see the module doc).
+
+    ``offload=True`` runs the handler and the encoding in the thread pool instead of inline.
+    """
     adapter: TypeAdapter[Any] = TypeAdapter(request)
 
     def register(handler: Handler) -> Handler:
-        async def endpoint(http: Request) -> Response:
-            body = await read_json(http, adapter)
+        def respond(body: Any, settings: Settings) -> bytes:
             # NumPy overflow is caught by encode(); a warning per request would only be noise.
             with np.errstate(all="ignore"):
-                payload = handler(body, http.app.state.settings)
-            return Response(encode(payload), media_type=JSON_MEDIA_TYPE)
+                return encode(handler(body, settings))
+
+        async def endpoint(http: Request) -> Response:
+            body = await read_json(http, adapter)
+            settings = http.app.state.settings
+            if offload:
+                data = await run_in_threadpool(respond, body, settings)
+            else:
+                data = respond(body, settings)
+            return Response(data, media_type=JSON_MEDIA_TYPE)
 
         endpoint.__name__ = handler.__name__
         endpoint.__doc__ = handler.__doc__
