@@ -1,12 +1,12 @@
-"""python -m bench [accuracy]: run a measurement and print its table."""
+"""python -m bench [accuracy] [motion]: run measurements and print their tables."""
 
 from __future__ import annotations
 
 import sys
 
-from . import accuracy
+from . import accuracy, motion
 
-SUITES = {"accuracy": accuracy.main}
+SUITES = {"accuracy": accuracy.main, "motion": motion.main}
 
 
 def main(argv: list[str]) -> int:

@@ -38,7 +38,8 @@ def close(a: Any, b: Any) -> bool:
 
 def test_readme_has_examples_of_every_operation() -> None:
     paths = {p for p, _, _ in examples()}
-    assert paths >= {"/healthz", "/v1/convert", "/v1/rotate", "/v1/compose", "/v1/relative"}
+    assert paths >= {"/healthz", "/v1/convert", "/v1/rotate", "/v1/compose", "/v1/relative",
+                     "/v1/trajectory", "/v1/motion", "/v1/integrate", "/v1/rigid-body"}  # fmt: skip
 
 
 @pytest.mark.parametrize(("path", "data", "output"), examples())
