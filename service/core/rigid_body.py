@@ -135,35 +135,30 @@ def _spin(L: Array, moments: Array, dt: float, steps: int) -> tuple[Array, Array
     a, b = (m + 1) % 3, (m + 2) % 3
     ca = 1.0 / moments[a] - 1.0 / moments[m]
     cb = 1.0 / moments[b] - 1.0 / moments[m]
-    ta = [float(ca * t * dt) for t in _A_TIMES]
-    tb = [float(cb * t * dt) for t in _B_TIMES]
+    stages = [
+        (float(ca * ta * dt), float(cb * tb * dt))
+        for ta, tb in zip(_A_TIMES[:3], _B_TIMES, strict=True)
+    ]
+    last = float(ca * _A_TIMES[-1] * dt)
     x, y, z = float(L[a]), float(L[b]), float(L[m])
     out: list[float] = []
-    record = out.extend
+    record = out.append
     for _ in range(steps):
-        # A: ω = ca x e_a for a time τ turns the body by φ = ca x τ about e_a and body L by −φ.
-        p1 = ta[0] * x
-        c, s = cos(p1), sin(p1)
+        # A for a time τ: ω = ca x e_a turns the body by φ = ca x τ about e_a and body L by −φ;
+        # B: the same about e_b with cb y.
+        for ka, kb in stages:
+            p = ka * x
+            c, s = cos(p), sin(p)
+            y, z = c * y + s * z, c * z - s * y
+            record(p)
+            p = kb * y
+            c, s = cos(p), sin(p)
+            z, x = c * z + s * x, c * x - s * z
+            record(p)
+        p = last * x
+        c, s = cos(p), sin(p)
         y, z = c * y + s * z, c * z - s * y
-        p2 = tb[0] * y  # B: the same about e_b
-        c, s = cos(p2), sin(p2)
-        z, x = c * z + s * x, c * x - s * z
-        p3 = ta[1] * x
-        c, s = cos(p3), sin(p3)
-        y, z = c * y + s * z, c * z - s * y
-        p4 = tb[1] * y
-        c, s = cos(p4), sin(p4)
-        z, x = c * z + s * x, c * x - s * z
-        p5 = ta[2] * x
-        c, s = cos(p5), sin(p5)
-        y, z = c * y + s * z, c * z - s * y
-        p6 = tb[2] * y
-        c, s = cos(p6), sin(p6)
-        z, x = c * z + s * x, c * x - s * z
-        p7 = ta[3] * x
-        c, s = cos(p7), sin(p7)
-        y, z = c * y + s * z, c * z - s * y
-        record((p1, p2, p3, p4, p5, p6, p7, x, y, z))
+        out += (p, x, y, z)
     rows = np.array(out).reshape(steps, 10)
     momentum = np.empty((steps, 3))
     momentum[:, [a, b, m]] = rows[:, 7:]
