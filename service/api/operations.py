@@ -12,9 +12,10 @@ orjson writes a non-finite float as ``null``; no response of this API contains `
 the output means a result overflowed, and the request gets a 422 instead of a silent ``null``.
 
 An operation registered with ``offload=True`` is the exception: its handler and the encoding run
-in the thread pool (``run_in_threadpool``), because at its limits it legitimately takes longer
-than a few tens of milliseconds (an integrator's sequential time loop, or rendering 100,000
-frames) and would otherwise stall every other request on the event loop meanwhile.
+in the thread pool (``run_in_threadpool``), because at its limits it legitimately takes far
+longer than 50 ms (the /v1/trajectory, /v1/motion, /v1/integrate and /v1/rigid-body family:
+a sequential integrator loop, or rendering up to 100,000 frames) and would otherwise stall
+every other request on the event loop meanwhile. The hop costs about 90 µs per request.
 """
 
 from __future__ import annotations

@@ -2,16 +2,22 @@
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
 import pytest
+from fastapi import APIRouter, FastAPI
 from fastapi.testclient import TestClient
 from scipy.spatial.transform import Rotation
 
+from service.api import errors
+from service.api.operations import operation
+from service.api.schemas.motion import Segment
 from service.config import Settings
 from service.core import handedness
+from service.core.errors import ZeroNormError
 from service.main import create_app
 
 from ..core.test_document import expected_figure_1, radtomat
@@ -561,3 +567,30 @@ def test_rigid_body_bad_input(
 ) -> None:
     body = {"inertia": [1, 2, 3], "omega": [0, 0, 1], "dt": 0.1, "steps": 3, **change}
     assert located(tiny.post("/v1/rigid-body", json=body), status, type_) == ["body", *loc]
+
+
+# --- operation(offload=True) ------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("offload", [False, True])
+def test_offloaded_operations_run_in_the_thread_pool(offload: bool) -> None:
+    threads: list[threading.Thread] = []
+    router = APIRouter()
+
+    @operation(router, "/probe", request=Segment, response=Segment, summary="s", description="d",
+               examples={}, offload=offload)  # fmt: skip
+    def probe(body: Segment, settings: Settings) -> dict[str, Any]:
+        threads.append(threading.current_thread())
+        if body.steps == 0:
+            raise ZeroNormError("nothing to do", field="steps")
+        return {"omega": body.omega, "steps": body.steps}
+
+    app = FastAPI()
+    app.state.settings = Settings()
+    errors.install(app)
+    app.include_router(router)
+    with TestClient(app) as c:
+        assert c.post("/probe", json={"omega": [1, 2, 3], "steps": 2}).json()["steps"] == 2
+        problem(c.post("/probe", json={"omega": [1, 2, 3], "steps": 0}), 422, "zero-norm")
+        loop_thread = c.portal.call(threading.current_thread)  # type: ignore[union-attr]
+    assert all((t is not loop_thread) == offload for t in threads)

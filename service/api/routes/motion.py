@@ -95,6 +95,7 @@ def _placed(exc: RotationError, fields: tuple[str, ...]) -> Exception:
             },
         },
     },
+    offload=True,  # 1,000,000 frame points at the limits: about 0.45 s to encode
 )
 def trajectory(body: TrajectoryRequest, settings: Settings) -> dict[str, Any]:
     conv = resolve(body)
@@ -159,6 +160,7 @@ def trajectory(body: TrajectoryRequest, settings: Settings) -> dict[str, Any]:
             },
         },
     },
+    offload=True,  # 10,000 frames of all forms: about 0.35 s to render
 )
 def motion(body: MotionRequest, settings: Settings) -> dict[str, Any]:
     check_count(body.steps + 1, settings.max_frames, ("body", "steps"), "frames")
@@ -232,7 +234,7 @@ def _omega_in(omega: Any, conv: Conventions) -> np.ndarray:
             },
         },
     },
-    offload=True,  # 100,000 steps render 100,000 frames: far beyond 50 ms
+    offload=True,  # 100,000 frames of all forms: about 3 s to render
 )  # fmt: skip
 def integrate(body: Any, settings: Settings) -> dict[str, Any]:
     if isinstance(body, IntegrateRequest):
@@ -293,7 +295,7 @@ def integrate(body: Any, settings: Settings) -> dict[str, Any]:
             },
         },
     },
-    offload=True,  # the time loop is sequential: 100,000 steps take about half a second
+    offload=True,  # a sequential time loop: 100,000 steps take ~0.35 s before rendering
 )
 def rigid_body(body: RigidBodyRequest, settings: Settings) -> dict[str, Any]:
     check_count(body.steps, settings.max_steps, ("body", "steps"), "steps")
