@@ -39,7 +39,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     errors.install(app)
     app.include_router(meta.router)
     app.include_router(rotations.router, prefix="/v1")
-    app.include_router(motion.router, prefix="/v1")
+    app.include_router(motion.router)
     openapi.install(app)
     return app
 

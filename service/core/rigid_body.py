@@ -140,6 +140,13 @@ def _spin(L: Array, moments: Array, dt: float, steps: int) -> tuple[Array, Array
         for ta, tb in zip(_A_TIMES[:3], _B_TIMES, strict=True)
     ]
     last = float(ca * _A_TIMES[-1] * dt)
+    # |x|, |y| <= |L| throughout, so this bounds every sub-turn angle (math.cos(inf) would raise).
+    largest = max(abs(k) for k in (last, *(k for stage in stages for k in stage)))
+    if not largest * float(np.linalg.norm(L)) < 1e300:
+        raise NonFiniteError(
+            "the body would turn by more than 1e300 rad in one step; use a smaller dt",
+            field="dt",
+        )
     x, y, z = float(L[a]), float(L[b]), float(L[m])
     out: list[float] = []
     record = out.append

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import threading
 from collections.abc import Iterator
 from typing import Any
@@ -525,6 +526,11 @@ def test_rigid_body_across_handedness(client: TestClient) -> None:
 
 
 def test_rigid_body_at_rest_has_no_nan(client: TestClient) -> None:
+    many = {"inertia": [1, 2, 3], "omega": [0, 1, 0], "dt": 0.1, "steps": 3, "every": 10**30}
+    assert [f["t"] for f in post(client, "/v1/rigid-body", many)["frames"]] == [
+        0,
+        0.30000000000000004,
+    ]
     out = post(
         client, "/v1/rigid-body", {"inertia": [1, 2, 3], "omega": [0, 0, 0], "dt": 0.1, "steps": 3}
     )
@@ -535,8 +541,8 @@ def test_rigid_body_at_rest_has_no_nan(client: TestClient) -> None:
 @pytest.mark.parametrize(
     ("change", "status", "type_", "loc"),
     [
-        ({"inertia": [1, 0, 3]}, 422, "invalid-inertia", ["inertia", 1]),
-        ({"inertia": [1, 2, -3]}, 422, "invalid-inertia", ["inertia", 2]),
+        ({"inertia": [1, 0, 3]}, 422, "validation-error", ["inertia", 1]),
+        ({"inertia": [1, 2, -3]}, 422, "validation-error", ["inertia", 2]),
         ({"inertia": [[1, 0, 0], [0.5, 1, 0], [0, 0, 1]]}, 422, "invalid-inertia", ["inertia"]),
         ({"inertia": [[1, 0, 0], [0, -1, 0], [0, 0, 1]]}, 422, "invalid-inertia", ["inertia"]),
         (
@@ -554,6 +560,9 @@ def test_rigid_body_at_rest_has_no_nan(client: TestClient) -> None:
         ({"steps": -1}, 422, "validation-error", ["steps"]),
         ({"omega_frame": "space"}, 422, "validation-error", ["omega_frame"]),
         ({"omega": [1e300, 0, 0], "inertia": [1e10, 1, 1]}, 422, "non-finite", ["omega"]),
+        ({"omega": [1e300, 1e300, 0], "dt": 1e300}, 422, "non-finite", ["dt"]),
+        ({"inertia": [1e-308, 1, 2], "omega": [1, 2, 3], "dt": 1e300}, 422, "non-finite", ["dt"]),
+        ({"inertia": [5e-324, 1, 2], "omega": [1e300, 2, 3]}, 422, "non-finite", ["dt"]),
         (
             {"rotation": {"type": "axis_angle", "axis": [0, 0, 0], "angle": 1}},
             422,
@@ -594,3 +603,15 @@ def test_offloaded_operations_run_in_the_thread_pool(offload: bool) -> None:
         problem(c.post("/probe", json={"omega": [1, 2, 3], "steps": 0}), 422, "zero-norm")
         loop_thread = c.portal.call(threading.current_thread)  # type: ignore[union-attr]
     assert all((t is not loop_thread) == offload for t in threads)
+
+
+def test_no_negative_zero_in_outputs(client: TestClient) -> None:
+    negative_zero = re.compile(r"-0\.0(?![0-9])")
+    body = {"points": [[-0.0, -0.0, -0.0]], "steps": [{"rotation": {"type": "cardan",
+            "angles": [0, 0, 0]}, "repeat": 1}]}  # fmt: skip
+    assert not negative_zero.search(client.post("/v1/trajectory", json=body).text)
+    body = {"speed": -0.0, "position": [-0.0, 0, 0], "turn": {"type": "cardan",
+            "angles": [0, 0, 0]}, "steps": 1, "to": ["cardan"]}  # fmt: skip
+    assert not negative_zero.search(client.post("/v1/motion", json=body).text)
+    body = {"inertia": [1, 2, 3], "omega": [-0.0, 0, -0.0], "dt": 0.1, "steps": 1, "to": ["cardan"]}
+    assert not negative_zero.search(client.post("/v1/rigid-body", json=body).text)

@@ -30,7 +30,7 @@ from ..schemas.motion import (
 )
 from .rotations import CONVENTIONS_DOC
 
-router = APIRouter(tags=["motion"])
+router = APIRouter(prefix="/v1", tags=["motion"])
 
 VECTORS_DOC = (
     CONVENTIONS_DOC
@@ -100,10 +100,10 @@ def _placed(exc: RotationError, fields: tuple[str, ...]) -> Exception:
 def trajectory(body: TrajectoryRequest, settings: Settings) -> dict[str, Any]:
     conv = resolve(body)
     check_count(len(body.steps), settings.max_rotations, ("body", "steps"), "steps")
-    frames = 1 + sum(step.repeat for step in body.steps)
-    check_count(frames, settings.max_frames, ("body", "steps"), "frames")
+    count = 1 + sum(step.repeat for step in body.steps)
+    check_count(count, settings.max_frames, ("body", "steps"), "frames")
     check_count(
-        frames * len(body.points), settings.max_frame_points, ("body", "points"), "frame points"
+        count * len(body.points), settings.max_frame_points, ("body", "points"), "frame points"
     )
     locs = [("body", "steps", i, "rotation") for i in range(len(body.steps))]
     q = to_quaternions([s.rotation for s in body.steps], locs, conv, settings)
@@ -111,9 +111,8 @@ def trajectory(body: TrajectoryRequest, settings: Settings) -> dict[str, Any]:
     repeats = [s.repeat for s in body.steps]
     in_body = [s.frame == "body" for s in body.steps]
     points = points_in(body.points, conv)
-    result: dict[str, Any] = {
-        "frames": kinematics.trajectory(points, rotvecs, repeats, in_body, method=body.method)
-    }
+    frames = kinematics.trajectory(points, rotvecs, repeats, in_body, method=body.method)
+    result: dict[str, Any] = {"frames": frames + 0.0}  # + 0.0: no -0.0 in outputs
     if body.to:
         orientations = kinematics.program(rotvecs, repeats, in_body)
         result["rotations"] = render(orientations, conv, body.to)
@@ -181,7 +180,8 @@ def motion(body: MotionRequest, settings: Settings) -> dict[str, Any]:
         )
     except RotationError as exc:
         raise _placed(exc, ("forward",)) from None
-    M = kinematics.model_matrix(rotations, positions, vectors=conv.vectors)
+    positions += 0.0  # no -0.0 in outputs
+    M = kinematics.model_matrix(rotations, positions, vectors=conv.vectors) + 0.0
     frames = [
         {"position": p, "rotation": r, "matrix": m}
         for p, r, m in zip(
@@ -193,7 +193,7 @@ def motion(body: MotionRequest, settings: Settings) -> dict[str, Any]:
 
 def _sampled(steps: int, every: int) -> np.ndarray:
     """Indices of the frames to return: every n-th one and always the last."""
-    return np.unique(np.append(np.arange(0, steps + 1, every), steps))
+    return np.unique(np.append(np.arange(0, steps + 1, min(every, steps + 1)), steps))
 
 
 def _omega_in(omega: Any, conv: Conventions) -> np.ndarray:
@@ -310,7 +310,7 @@ def rigid_body(body: RigidBodyRequest, settings: Settings) -> dict[str, Any]:
             inertia, q0, omega, body.dt, body.steps, omega_frame=body.omega_frame
         )
     except RotationError as exc:
-        raise _placed(exc, ("inertia", "omega")) from None
+        raise _placed(exc, ("inertia", "omega", "dt")) from None
     L, E = result.momentum, result.energy
     drift = {
         "angular_momentum": float(np.max(np.linalg.norm(L - L[0], axis=1)))
@@ -330,17 +330,17 @@ def rigid_body(body: RigidBodyRequest, settings: Settings) -> dict[str, Any]:
         for t, r, wb, ww, m, e in zip(
             result.time[keep].tolist(),
             render(result.rotation[keep], conv, body.to),
-            conv.angle_out(result.omega_body[keep]).tolist(),
-            conv.angle_out(result.omega_world[keep]).tolist(),
-            conv.angle_out(L[keep]).tolist(),
-            E[keep].tolist(),
+            (conv.angle_out(result.omega_body[keep]) + 0.0).tolist(),  # + 0.0: no -0.0
+            (conv.angle_out(result.omega_world[keep]) + 0.0).tolist(),
+            (conv.angle_out(L[keep]) + 0.0).tolist(),
+            (E[keep] + 0.0).tolist(),
             strict=True,
         )
     ]
     return {
         "frames": frames,
         "principal_moments": result.moments,
-        "principal_axes": result.axes,
+        "principal_axes": result.axes + 0.0,
         "drift": drift,
         "conventions": conv.echo(),
     }

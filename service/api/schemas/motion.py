@@ -130,13 +130,16 @@ IntegrateBody = Annotated[
 ]
 
 
+Moments = tuple[PositiveFloat, PositiveFloat, PositiveFloat]
+
+
 def _inertia_shape(value: Any) -> str:
     nested = isinstance(value, list) and bool(value) and isinstance(value[0], list)
     return "tensor" if nested else "moments"
 
 
 Inertia = Annotated[
-    Annotated[Vec3, Tag("moments")] | Annotated[Mat3, Tag("tensor")],
+    Annotated[Moments, Tag("moments")] | Annotated[Mat3, Tag("tensor")],
     Discriminator(_inertia_shape),
 ]
 
