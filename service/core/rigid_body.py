@@ -107,18 +107,24 @@ def principal(inertia: Any) -> tuple[Array, Array]:
             f"inertia must be 3 principal moments or a 3x3 tensor, got shape {a.shape}",
             field="inertia",
         )
-    scale = float(np.max(np.abs(a)))
-    asymmetry = float(np.max(np.abs(a - a.T)))
-    if asymmetry > SYMMETRY_TOLERANCE * scale:
+    # Scaled to max |entry| = 1 first: LAPACK does not converge on entries near 1e308.
+    scale = float(np.max(np.abs(a))) or 1.0
+    u = a / scale
+    asymmetry = float(np.max(np.abs(u - u.T)))
+    if asymmetry > SYMMETRY_TOLERANCE:
         raise InvalidInertiaError(
-            f"inertia tensor is not symmetric (max |I − Iᵀ| = {asymmetry:.3g})", field="inertia"
-        )
-    moments, V = np.linalg.eigh(0.5 * (a + a.T))
-    if moments[0] <= DEFINITENESS_TOLERANCE * max(moments[2], 0.0):
-        raise InvalidInertiaError(
-            f"inertia tensor is not positive definite (eigenvalues {moments.tolist()})",
+            f"inertia tensor is not symmetric (max |I − Iᵀ| = {asymmetry * scale:.3g})",
             field="inertia",
         )
+    w, V = np.linalg.eigh(0.5 * (u + u.T))
+    if w[0] <= DEFINITENESS_TOLERANCE * max(w[2], 0.0):
+        raise InvalidInertiaError(
+            f"inertia tensor is not positive definite (eigenvalues {(w * scale).tolist()})",
+            field="inertia",
+        )
+    moments = w * scale
+    if not np.isfinite(moments).all():
+        raise NonFiniteError("the principal moments overflow float64", field="inertia")
     if np.linalg.det(V) < 0:
         V[:, 2] = -V[:, 2]
     return moments, np.ascontiguousarray(V.T)

@@ -48,6 +48,7 @@ def test_principal_axes_of_a_tensor() -> None:
         ([[1, 0, 0], [0, -1, 0], [0, 0, 1]], ()),  # indefinite
         ([[1, 1, 0], [1, 1, 0], [0, 0, 1]], ()),  # singular
         ([[0, 0, 0], [0, 0, 0], [0, 0, 0]], ()),
+        ([[1, 0, 9e307], [0, 1, 0], [9e307, 0, 1]], ()),  # LAPACK alone does not converge
     ],
 )
 def test_invalid_inertia(inertia: list[float], index: tuple[int, ...]) -> None:
@@ -55,6 +56,14 @@ def test_invalid_inertia(inertia: list[float], index: tuple[int, ...]) -> None:
         rigid_body.principal(inertia)
     assert info.value.field == "inertia"
     assert info.value.index == index
+
+
+def test_huge_and_tiny_tensors_are_diagonalised() -> None:
+    for size in (1e307, 1e-307):
+        moments, axes = rigid_body.principal(rotated_tensor([1.0, 2.0, 3.0], Q0) * size)
+        np.testing.assert_allclose(moments, np.array([1, 2, 3]) * size, rtol=1e-14)
+        turned = quaternion.apply(Q0, np.eye(3))  # rows: the principal axes, up to sign
+        np.testing.assert_allclose(np.abs(axes @ turned.T), np.eye(3), atol=1e-14)
 
 
 def test_inertia_of_the_wrong_shape() -> None:
