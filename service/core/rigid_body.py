@@ -19,13 +19,13 @@ rotations, so |L| and world L are conserved to rounding whatever the step. The t
 composed by Strang splitting raised to fourth order by Yoshida's triple jump (Phys. Lett. A 150,
 1990): symplectic and time-reversible, so the energy error stays bounded (no drift) and scales as
 dt⁴; splitting off the middle moment makes its constant small. Measured over 10,000 steps of 1 %
-of the rotation period: world L within ~3e-13 relative, energy within ~3e-8 relative (Strang alone
+of the rotation period: world L within 4e-13 relative, energy within 3e-8 relative (Strang alone
 leaves ~3e-5 in the energy; RK4 on Euler's equations drifts in both).
 
 The only sequential part is the body's angular momentum in principal axes (three numbers, seven
-sub-turns per step), run as plain floats: NumPy's per-call overhead on 3-vectors would make it
-about ten times slower. The orientations are then rebuilt from the recorded sub-turn angles for
-all steps at once (a prefix product, :func:`service.core.motion.cumulative`).
+sub-turns per step), run as plain floats: NumPy's per-call overhead on 3-vectors made the same
+loop about 30 times slower (measured). The orientations are then rebuilt from the recorded
+sub-turn angles for all steps at once (a prefix product, :func:`service.core.motion.cumulative`).
 """
 
 from __future__ import annotations
