@@ -5,11 +5,12 @@ from __future__ import annotations
 import sys
 from collections.abc import Callable
 
-from . import accuracy, load
+from . import accuracy, load, motion
 
 SUITES: dict[str, Callable[[list[str]], None]] = {
     "accuracy": accuracy.main,
     "load": load.main,
+    "motion": motion.main,
 }
 
 

@@ -6,7 +6,7 @@ from fastapi import FastAPI
 
 from . import __version__
 from .api import errors, middleware, observability, openapi
-from .api.routes import meta, rotations
+from .api.routes import meta, motion, rotations
 from .config import Settings, get_settings
 
 DESCRIPTION = """
@@ -41,5 +41,6 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     if settings.metrics_enabled:
         app.include_router(observability.router)
     app.include_router(rotations.router)
+    app.include_router(motion.router)
     openapi.install(app)
     return app

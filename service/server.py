@@ -50,6 +50,7 @@ def run() -> None:
         _serve(uvicorn, settings)
     finally:
         if metrics_dir:
+            del os.environ["PROMETHEUS_MULTIPROC_DIR"]
             shutil.rmtree(metrics_dir, ignore_errors=True)
 
 

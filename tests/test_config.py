@@ -90,7 +90,13 @@ def test_server_settings_are_validated(
 
 def test_run_hands_every_server_setting_to_uvicorn(monkeypatch: pytest.MonkeyPatch) -> None:
     calls: list[dict[str, Any]] = []
-    monkeypatch.setattr(uvicorn, "run", lambda app, **kwargs: calls.append({"app": app, **kwargs}))
+
+    def fake_run(app: str, **kwargs: Any) -> None:
+        metrics_dir = os.environ["PROMETHEUS_MULTIPROC_DIR"]  # set for several workers
+        assert Path(metrics_dir).is_dir()
+        calls.append({"app": app, **kwargs})
+
+    monkeypatch.setattr(uvicorn, "run", fake_run)
     environment = {
         "HOST": "127.0.0.1",
         "PORT": "9123",
@@ -124,5 +130,7 @@ def test_run_hands_every_server_setting_to_uvicorn(monkeypatch: pytest.MonkeyPat
             "limit_concurrency": 50,
             "proxy_headers": True,
             "forwarded_allow_ips": "*",
+            "access_log": False,  # our JSON access log replaces uvicorn's
         }
     ]
+    assert "PROMETHEUS_MULTIPROC_DIR" not in os.environ  # removed again, with its directory

@@ -130,7 +130,9 @@ def _json_path(loc: Sequence[str | int], document: Any, root_tags: frozenset[str
     for the ``w`` of a rotation tagged ``"quaternion"``, and ``single.rotation`` when the body
     itself is such a union. A client wants the path of the value it sent (``rotation.w``). So a
     leading segment in ``root_tags`` is dropped, and inside an object a segment equal to the
-    object's own ``type`` is its tag (at most one per object).
+    object's own ``type`` is its tag (at most one per object). A string segment where the
+    document has a list is the tag of a union of array shapes (e.g. ``moments`` or ``tensor``
+    for an inertia given as [I1, I2, I3] or as a 3x3 tensor).
     """
     if loc and loc[0] in root_tags:
         loc = loc[1:]
@@ -143,6 +145,8 @@ def _json_path(loc: Sequence[str | int], document: Any, root_tags: frozenset[str
                 tag_skipped = True
                 continue
             node = node.get(part)
+        elif isinstance(node, list) and isinstance(part, str):
+            continue
         elif isinstance(node, list) and isinstance(part, int) and 0 <= part < len(node):
             node = node[part]
         else:

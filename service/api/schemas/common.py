@@ -11,9 +11,21 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field
 
 FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
+
+
+def _whole(value: Any) -> Any:
+    """4.0 -> 4: JSON Schema counts a number with no fractional part as an integer."""
+    return int(value) if isinstance(value, float) and value.is_integer() else value
+
+
+#: Put last in ``Annotated[int, Field(...), WHOLE]``: accept an integer as JSON Schema defines
+#: one, 4 or a number with no fractional part such as 4.0; other floats, strings and booleans
+#: are still rejected (strict int validation). It must come after the bounds, or pydantic's JSON
+#: schema loses them.
+WHOLE = BeforeValidator(_whole)
 Vec3 = tuple[FiniteFloat, FiniteFloat, FiniteFloat]
 Mat3 = tuple[Vec3, Vec3, Vec3]
 
