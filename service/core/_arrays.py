@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -65,4 +66,19 @@ def unit(v: Array, name: str) -> Array:
         )
     w = v / scale[..., None]
     result: Array = w / np.sqrt(np.sum(w * w, axis=-1))[..., None]
+    return result
+
+
+def tree_product(items: Array, multiply: Callable[[Array, Array], Array], axis: int) -> Array:
+    """The product xₙ ⋯ x₂ x₁ of the items along ``axis`` (the first item rightmost, i.e. applied
+    first), by pairwise tree reduction: log2(n) vectorised products instead of a loop over items.
+
+    ``axis`` counts from the end (-2 for quaternions (..., n, 4), -3 for matrices (..., n, k, k));
+    ``multiply`` must broadcast over leading axes. n >= 1.
+    """
+    x = np.moveaxis(items, axis, 0)
+    while len(x) > 1:
+        even = len(x) - len(x) % 2
+        x = np.concatenate([multiply(x[1:even:2], x[0:even:2]), x[even:]])
+    result: Array = x[0]
     return result

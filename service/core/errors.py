@@ -62,6 +62,45 @@ class SingularMatrixError(RotationError):
     title = "Matrix is singular"
 
 
+class NotAffineError(RotationError):
+    """A 4x4 matrix whose last column (row convention; last row in column convention) is not
+    (0, 0, 0, 1): a projective transform, which has no scale, rotation and translation."""
+
+    code = "not-affine"
+    title = "4x4 matrix is not an affine transform"
+
+
+class ShearError(RotationError):
+    """The linear part of a transform is not a rotation times a scale on each axis (its scaled
+    axes are not perpendicular), so no scale, rotation and translation reproduce it."""
+
+    code = "shear"
+    title = "Transform has shear"
+
+
+class ReflectionError(RotationError):
+    """The linear part of a transform has a negative determinant (an odd number of negative
+    scales): which axis carries the minus sign is not determined by the matrix."""
+
+    code = "reflection"
+    title = "Transform contains a reflection"
+
+
+class KeyTimesError(RotationError):
+    """Keyframes need at least two keys at strictly increasing times, whose differences are
+    finite in float64."""
+
+    code = "invalid-key-times"
+    title = "Invalid key times"
+
+
+class OutOfRangeError(RotationError):
+    """A sample time lies outside the span of the keys and extrapolation is "error"."""
+
+    code = "out-of-range"
+    title = "Time outside the keys"
+
+
 class InvalidSequenceError(RotationError):
     code = "invalid-sequence"
     title = "Invalid Euler sequence"

@@ -15,6 +15,7 @@ from .euler import check_sequence
 _MIRROR_POINT = np.array([1.0, 1.0, -1.0])
 _MIRROR_QUATERNION = np.array([1.0, -1.0, -1.0, 1.0])
 _S = np.diag(_MIRROR_POINT)
+_S4 = np.diag([1.0, 1.0, -1.0, 1.0])
 
 
 def mirror_points(points: Array) -> Array:
@@ -45,4 +46,11 @@ def mirror_euler(angles: Array, sequence: str) -> Array:
     """Angles about x and y change sign, angles about z keep theirs (any sequence and frame)."""
     axes = check_sequence(sequence, "extrinsic")
     result: Array = angles * np.array([-1.0 if a < 2 else 1.0 for a in axes])
+    return result
+
+
+def mirror_transform(M: Array) -> Array:
+    """M -> S M S with S = diag(1, 1, −1, 1) for 4x4 transforms (..., 4, 4), either vector
+    convention: the 3x3 part is mirrored as a matrix and the translation as a point."""
+    result: Array = _S4 @ M @ _S4
     return result

@@ -13,7 +13,7 @@ from typing import Any, Literal
 import numpy as np
 
 from . import matrix
-from ._arrays import Array, as_array, safe_norm, unit
+from ._arrays import Array, as_array, safe_norm, tree_product, unit
 
 Frame = Literal["world", "body"]
 
@@ -129,13 +129,7 @@ def compose(qs: Array, frame: Frame = "world") -> Array:
     """
     if qs.shape[-2] < 1:
         raise ValueError("compose needs at least one rotation")
-    q = qs if frame == "world" else qs[..., ::-1, :]
-    # Pairwise tree reduction: log2(n) vectorised products instead of a loop over rotations.
-    while q.shape[-2] > 1:
-        even = q.shape[-2] - q.shape[-2] % 2
-        pairs = multiply(q[..., 1:even:2, :], q[..., 0:even:2, :])
-        q = np.concatenate([pairs, q[..., even:, :]], axis=-2)
-    out = q[..., 0, :]
+    out = tree_product(qs if frame == "world" else qs[..., ::-1, :], multiply, -2)
     result: Array = out / norm(out)[..., None]
     return result
 
