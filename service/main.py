@@ -9,12 +9,13 @@ from fastapi import FastAPI
 
 from . import __version__
 from .api import errors, openapi
-from .api.routes import meta, rotations
+from .api.routes import interpolation, meta, rotations, transforms
 from .config import Settings, get_settings
 
 DESCRIPTION = """
 3D rotation maths over HTTP: convert between quaternions, matrices, Cardan/Euler angles,
-axis-angle and rotation vectors; compose rotations; rotate points.
+axis-angle and rotation vectors; compose rotations; rotate points; build, split, apply and chain
+4x4 transforms; interpolate rotations (slerp, keyframe timelines with a C2 spline).
 
 Every request may state its conventions and every response echoes them: `vectors` (row, the
 default: v' = v M; or column: v' = M v), `handedness` / `output_handedness` (left, the default,
@@ -39,6 +40,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     errors.install(app)
     app.include_router(meta.router)
     app.include_router(rotations.router, prefix="/v1")
+    app.include_router(transforms.router, prefix="/v1")
+    app.include_router(interpolation.router, prefix="/v1")
     openapi.install(app)
     return app
 

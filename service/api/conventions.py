@@ -18,6 +18,18 @@ from .schemas.common import (
     Vectors,
 )
 
+#: Appended to the description of every /v1 operation (the OpenAPI test requires it).
+CONVENTIONS_DOC = """
+**Conventions.** Angles are radians unless `"unit": "deg"`. Matrices are written in the
+`vectors` convention: `row` (default, the design document's v' = v M) or `column` (v' = M v);
+the two are transposes. Inputs are in `handedness` (default `left`), outputs in
+`output_handedness` (default: the same); switching mirrors z. `preset` fills in all three and
+the Euler output sequence (`dxlib` default, `directx`, `opengl`, `scipy`, `ros`); explicit
+fields win. Quaternions are named (w, x, y, z), scalar first, Hamilton product; outputs have
+w >= 0. `cardan` is X, then Y, then Z about the fixed axes (v' = v Rx Ry Rz). The response
+echoes the resolved `conventions`.
+"""
+
 
 @dataclass(frozen=True)
 class Conventions:

@@ -8,7 +8,7 @@ from fastapi import APIRouter
 
 from ...config import Settings
 from ...core import quaternion
-from ..conventions import resolve
+from ..conventions import CONVENTIONS_DOC, resolve
 from ..operations import operation
 from ..rotations import check_count, points_in, render, render_one, to_quaternion, to_quaternions
 from ..schemas.rotations import (
@@ -25,17 +25,6 @@ from ..schemas.rotations import (
 )
 
 router = APIRouter(tags=["rotations"])
-
-CONVENTIONS_DOC = """
-**Conventions.** Angles are radians unless `"unit": "deg"`. Matrices are written in the
-`vectors` convention: `row` (default, the design document's v' = v M) or `column` (v' = M v);
-the two are transposes. Inputs are in `handedness` (default `left`), outputs in
-`output_handedness` (default: the same); switching mirrors z. `preset` fills in all three and
-the Euler output sequence (`dxlib` default, `directx`, `opengl`, `scipy`, `ros`); explicit
-fields win. Quaternions are named (w, x, y, z), scalar first, Hamilton product; outputs have
-w >= 0. `cardan` is X, then Y, then Z about the fixed axes (v' = v Rx Ry Rz). The response
-echoes the resolved `conventions`.
-"""
 
 
 @operation(

@@ -1,0 +1,117 @@
+"""Requests and responses of /v1/transform and /v1/transform/{decompose,apply,compose,inverse}."""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, Field
+
+from .common import (
+    ConventionsIn,
+    ConventionsOut,
+    FiniteFloat,
+    RotationIn,
+    RotationOut,
+    RotationRequest,
+    Strict,
+    Vec3,
+)
+
+Vec4 = tuple[FiniteFloat, FiniteFloat, FiniteFloat, FiniteFloat]
+Mat4 = tuple[Vec4, Vec4, Vec4, Vec4]
+Mat4Out = tuple[
+    tuple[float, float, float, float],
+    tuple[float, float, float, float],
+    tuple[float, float, float, float],
+    tuple[float, float, float, float],
+]
+ReflectionPolicy = Literal["error", "negate_x", "negate_y", "negate_z"]
+
+MATRIX_DOC = (
+    "4x4 affine matrix in the request's `vectors` convention: in row convention "
+    "(x' y' z' 1) = (x y z 1) M and the translation is the last row; in column convention the "
+    "transpose. The last column (row convention) must be (0, 0, 0, 1)."
+)
+
+
+class TransformParts(Strict):
+    """Scale, then rotate, then translate: M = MS MR MP in row convention."""
+
+    scale: Vec3 = Field((1.0, 1.0, 1.0), description="(sx, sy, sz) along the model's own axes.")
+    rotation: RotationIn = Field(description="Applied after the scale.")
+    translation: Vec3 = Field(
+        (0.0, 0.0, 0.0), description="(tx, ty, tz), applied last, in the input handedness."
+    )
+
+
+class SrtIn(TransformParts):
+    """A transform given by its parts: scale, then rotate, then translate."""
+
+    type: Literal["srt"]
+
+
+class MatrixTransformIn(Strict):
+    """A transform given as a 4x4 matrix."""
+
+    type: Literal["matrix"]
+    matrix: Mat4 = Field(description=MATRIX_DOC)
+
+
+TransformIn = Annotated[SrtIn | MatrixTransformIn, Field(discriminator="type")]
+
+
+class TransformRequest(ConventionsIn, TransformParts):
+    """The 4x4 matrix of a scale, a rotation and a translation."""
+
+
+class DecomposeRequest(RotationRequest):
+    matrix: Mat4 = Field(description=MATRIX_DOC)
+    reflection: ReflectionPolicy = Field(
+        "error",
+        description="A matrix with a reflection (determinant < 0) does not say which axis is "
+        "mirrored: 'error' (default) rejects it; 'negate_x' (or y, z) reports that axis's "
+        "scale as negative, with the proper rotation that goes with it.",
+    )
+
+
+class ApplyRequest(ConventionsIn):
+    transform: TransformIn
+    points: list[Vec3] = Field(description="Points (x, y, z) in the input handedness.")
+
+
+class ComposeTransformsRequest(ConventionsIn):
+    transforms: list[TransformIn] = Field(
+        min_length=1, description="In application order: the first one is applied first."
+    )
+
+
+class InverseRequest(ConventionsIn):
+    transform: TransformIn
+
+
+# --- responses ----------------------------------------------------------------------------
+
+
+class MatrixResponse(BaseModel):
+    matrix: Mat4Out = Field(
+        description="In the response's `vectors` convention (translation in the last row for "
+        "row vectors, last column for column vectors) and output handedness."
+    )
+    conventions: ConventionsOut
+
+
+class DecomposeResponse(BaseModel):
+    scale: tuple[float, float, float] = Field(
+        description="Lengths of the matrix's axes; one is negative only for a reflection."
+    )
+    rotation: RotationOut
+    translation: tuple[float, float, float]
+    reflection: bool = Field(description="The matrix had a reflection (determinant < 0).")
+    conventions: ConventionsOut
+
+
+class ApplyResponse(BaseModel):
+    points: list[tuple[float, float, float]] = Field(
+        description="Transformed points in the output handedness."
+    )
+    conventions: ConventionsOut
