@@ -12,9 +12,9 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
-from scipy.spatial.transform import Rotation
+from scipy.spatial.transform import RigidTransform, Rotation, RotationSpline, Slerp
 
-from service.core import axis_angle, euler, matrix, quaternion
+from service.core import axis_angle, euler, interpolation, matrix, quaternion, transform
 from service.core.euler import SEQUENCES
 
 from .helpers import Array, angle_difference, from_scipy, random_quaternions, rotation_distance
@@ -151,4 +151,29 @@ def measure() -> dict[str, float]:
         rotation_distance(quaternion.relative(p, q, "body"), from_scipy(P.inv() * R)),
     )
     record("angle between", np.abs(quaternion.angle_between(p, q) - (R * P.inv()).magnitude()))
+
+    # 4x4 transforms (scipy's RigidTransform has no scale: compare rotation + translation)
+    rigid = RigidTransform.from_components(points, R).as_matrix()
+    ones = np.ones_like(points)
+    record(
+        "4x4 from rotation and translation",
+        np.abs(transform.from_parts(ones, q, points, vectors="column") - rigid).max((1, 2)),
+    )
+    record(
+        "4x4 apply",
+        np.abs(transform.apply(rigid, points[::-1], vectors="column")
+               - RigidTransform.from_matrix(rigid).apply(points[::-1])).max(1),
+    )  # fmt: skip
+
+    # interpolation through 50 keys at random times, sampled at 2000 times
+    times = np.cumsum(rng.uniform(0.1, 2.0, size=50))
+    keys = q[:50]
+    at = np.concatenate([times, rng.uniform(times[0], times[-1], size=1950)])
+    rotations = Rotation.from_quat(keys[:, [1, 2, 3, 0]])
+    ours, _ = interpolation.sample(keys, times, at, method="slerp")
+    record("slerp (keyframes)", rotation_distance(ours, from_scipy(Slerp(times, rotations)(at))))
+    spline = RotationSpline(times, rotations)
+    ours, omega = interpolation.sample(keys, times, at, method="spline")
+    record("spline (RotationSpline)", rotation_distance(ours, from_scipy(spline(at))))
+    record("spline angular velocity (rad/s)", np.abs(omega - spline(at, 1)).max(1))
     return err

@@ -38,7 +38,10 @@ def close(a: Any, b: Any) -> bool:
 
 def test_readme_has_examples_of_every_operation() -> None:
     paths = {p for p, _, _ in examples()}
-    assert paths >= {"/healthz", "/v1/convert", "/v1/rotate", "/v1/compose", "/v1/relative"}
+    assert paths >= {"/healthz", "/v1/convert", "/v1/rotate", "/v1/compose", "/v1/relative",
+                     "/v1/transform", "/v1/transform/decompose", "/v1/transform/apply",
+                     "/v1/transform/compose", "/v1/transform/inverse", "/v1/slerp",
+                     "/v1/keyframes"}  # fmt: skip
 
 
 @pytest.mark.parametrize(("path", "data", "output"), examples())
