@@ -54,3 +54,12 @@ def problem(response: Any, status: int, type_: str) -> dict[str, Any]:
     assert body["status"] == status
     assert set(body) == {"type", "title", "status", "detail", "instance", "errors"}
     return body
+
+
+def post_ok(client: Any, path: str, body: dict[str, Any]) -> dict[str, Any]:
+    """POST ``body`` as JSON; assert a 200 whose body has no ``null``; return the parsed body."""
+    r = client.post(path, json=body)
+    assert r.status_code == 200, r.text
+    assert "null" not in r.text
+    out: dict[str, Any] = r.json()
+    return out

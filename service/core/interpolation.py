@@ -259,44 +259,70 @@ def _acceleration_term(r: Array, rdot: Array) -> Array:
     return result
 
 
-def _solve_block_tridiagonal(L: Array, D: Array, U: Array, b: Array) -> Array:
-    """x with Lₖ xₖ₋₁ + Dₖ xₖ + Uₖ xₖ₊₁ = bₖ for 3x3 blocks (L₀ and U₋₁ are ignored).
+# One level of block cyclic reduction: its size m, and for its even rows D⁻¹, D⁻¹L and D⁻¹U, for
+# its odd rows L and U.
+_Level = tuple[int, Array, Array, Array, Array, Array]
 
-    Block cyclic reduction: each level eliminates the even unknowns in one vectorised step and
-    halves the system, so log2(m) levels. Stable here because the spline's system is block
-    diagonally dominant (Dₖ = 4(1/Δtₖ + 1/Δtₖ₊₁) I against off-diagonal blocks of norm at most
-    2/Δtₖ and (π/2)·2/Δtₖ₊₁).
+
+def _mv(A: Array, v: Array) -> Array:
+    """Stacked matrix-vector products A v: (..., 3, 3), (..., 3) -> (..., 3)."""
+    result: Array = (A @ v[..., None])[..., 0]
+    return result
+
+
+def _inv(A: Array) -> Array:
+    result: Array = np.linalg.inv(A).astype(np.float64, copy=False)
+    return result
+
+
+def _factor_block_tridiagonal(L: Array, D: Array, U: Array) -> tuple[list[_Level], Array]:
+    """Factor the block tridiagonal matrix with 3x3 blocks Lₖ (left of the diagonal), Dₖ and Uₖ
+    (right of it) for :func:`_solve_factored`; L₀ and Uₘ₋₁ are ignored.
+
+    Block cyclic reduction: each level eliminates the even unknowns in one vectorised step,
+    which halves the system, so there are log2(m) levels. Stable here because the spline's
+    matrix is block diagonally dominant (Dₖ = 4(1/Δtₖ + 1/Δtₖ₊₁) I against off-diagonal blocks
+    of norm at most 2/Δtₖ and (π/2)·2/Δtₖ₊₁). The spline solves with one matrix and new
+    right-hand sides, so the matrix work is done once.
     """
-    m = len(D)
-    if m == 1:
-        x: Array = np.linalg.solve(D, b[..., None])[..., 0].astype(np.float64, copy=False)
-        return x
+    levels: list[_Level] = []
     L, U = L.copy(), U.copy()
     L[0], U[-1] = 0.0, 0.0
-    if m % 2 == 0:  # pad with a decoupled identity row, so that the last row is even
-        zero = np.zeros((1, 3, 3))
-        L, U = np.concatenate([L, zero]), np.concatenate([U, zero])
-        D = np.concatenate([D, np.eye(3)[None]])
-        b = np.concatenate([b, np.zeros((1, 3))])
-    # Even rows solved for their unknown: x_e = D⁻¹b − D⁻¹L x_{e−1} − D⁻¹U x_{e+1}.
-    E = np.linalg.solve(D[0::2], np.concatenate([L[0::2], U[0::2], b[0::2, :, None]], axis=-1))
-    EL, EU, Eb = E[..., :3], E[..., 3:6], E[..., 6]
-    Lo, Uo = L[1::2], U[1::2]
-    n_odd = len(Lo)
-    below = slice(1, n_odd + 1)
-    reduced = _solve_block_tridiagonal(
-        -Lo @ EL[:n_odd],
-        D[1::2] - Lo @ EU[:n_odd] - Uo @ EL[below],
-        -Uo @ EU[below],
-        b[1::2] - (Lo @ Eb[:n_odd, :, None])[..., 0] - (Uo @ Eb[below, :, None])[..., 0],
-    )
+    while len(D) > 1:
+        m = len(D)
+        if m % 2 == 0:  # pad with a decoupled identity row, so that the last row is even
+            zero = np.zeros((1, 3, 3))
+            L, U = np.concatenate([L, zero]), np.concatenate([U, zero])
+            D = np.concatenate([D, np.eye(3)[None]])
+        Dinv = _inv(D[0::2])
+        EL, EU = Dinv @ L[0::2], Dinv @ U[0::2]
+        Lo, Uo = L[1::2], U[1::2]
+        n = len(Lo)
+        levels.append((m, Dinv, EL, EU, Lo, Uo))
+        # odd rows with the even unknowns x_e = D⁻¹b − D⁻¹L x_{e−1} − D⁻¹U x_{e+1} substituted
+        L, D, U = -Lo @ EL[:n], D[1::2] - Lo @ EU[:n] - Uo @ EL[1 : n + 1], -Uo @ EU[1 : n + 1]
+    return levels, _inv(D)
+
+
+def _solve_factored(factors: tuple[list[_Level], Array], b: Array) -> Array:
+    """x with Lₖ xₖ₋₁ + Dₖ xₖ + Uₖ xₖ₊₁ = bₖ, given the factors of that matrix."""
+    levels, last = factors
+    reduced: list[Array] = []  # D⁻¹b of the even rows, per level
+    for m, Dinv, _, _, Lo, Uo in levels:
+        if m % 2 == 0:
+            b = np.concatenate([b, np.zeros((1, 3))])
+        Eb = _mv(Dinv, b[0::2])
+        reduced.append(Eb)
+        n = len(Lo)
+        b = b[1::2] - _mv(Lo, Eb[:n]) - _mv(Uo, Eb[1 : n + 1])
+    x = _mv(last, b)
     pad = np.zeros((1, 3))
-    before = np.concatenate([pad, reduced])  # x_{e−1} for every even row e
-    after = np.concatenate([reduced, pad])  # x_{e+1}
-    even = Eb - (EL @ before[..., None])[..., 0] - (EU @ after[..., None])[..., 0]
-    x = np.empty((len(D), 3))
-    x[0::2], x[1::2] = even, reduced
-    return x[:m]
+    for (m, _, EL, EU, _, _), Eb in zip(reversed(levels), reversed(reduced), strict=True):
+        even = Eb - _mv(EL, np.concatenate([pad, x])) - _mv(EU, np.concatenate([x, pad]))
+        full = np.empty((len(even) + len(x), 3))
+        full[0::2], full[1::2] = even, x
+        x = full[:m]
+    return x
 
 
 def _spline_coefficients(keys: Array, dt: Array) -> tuple[Array, Array, Array]:
@@ -318,9 +344,10 @@ def _spline_coefficients(keys: Array, dt: Array) -> tuple[Array, Array, Array]:
         b0 = 6 * (rho[:-1] / h[:-1, None] ** 2 + rho[1:] / h[1:, None] ** 2)
         b0[0] -= 2 / h[0] * Ainv[0] @ omega[0]
         b0[-1] -= 2 / h[-1] * A[-1] @ omega[-1]
+        factors = _factor_block_tridiagonal(L, D, U)
         for _ in range(SPLINE_ITERATIONS):  # a fixed small number of vectorised solves
-            rdot = (A[:-1] @ omega[1:-1, :, None])[..., 0]
-            new = _solve_block_tridiagonal(L, D, U, b0 - _acceleration_term(rho[:-1], rdot))
+            rdot = _mv(A[:-1], omega[1:-1])
+            new = _solve_factored(factors, b0 - _acceleration_term(rho[:-1], rdot))
             # scipy's test in the original time unit: |Δω| < TOL (1 + |ω|), with ω = new / T
             done = np.all(np.abs(new - omega[1:-1]) < SPLINE_TOLERANCE * (T + np.abs(new)))
             omega[1:-1] = new
@@ -328,7 +355,7 @@ def _spline_coefficients(keys: Array, dt: Array) -> tuple[Array, Array, Array]:
                 break
     H = h[:, None]
     C1 = omega[:-1] * H
-    rdot_end = H * (A @ omega[1:, :, None])[..., 0]  # dr/du at the end of each segment
+    rdot_end = H * _mv(A, omega[1:])  # dr/du at the end of each segment
     return -2 * rho + C1 + rdot_end, 3 * rho - 2 * C1 - rdot_end, C1
 
 
@@ -344,7 +371,7 @@ def _spline(keys: Array, dt: Array, seg: Index, u: Array, shortest: bool) -> tup
     r = ((C3 * U + C2) * U + C1) * U
     rdot = ((3 * C3 * U + 2 * C2) * U + C1) / dt[seg][:, None]
     q = quaternion.multiply(keys[seg], axis_angle.rotvec_to_quaternion(r))
-    return q, (_rotvec_dot_to_rate(r) @ rdot[..., None])[..., 0]
+    return q, _mv(_rotvec_dot_to_rate(r), rdot)
 
 
 def _overflow(segment: int, dt: Array) -> NonFiniteError:

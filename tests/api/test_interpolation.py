@@ -13,6 +13,7 @@ from scipy.spatial.transform import Rotation, RotationSpline, Slerp
 from service.config import Settings
 from service.main import create_app
 
+from ..helpers import post_ok as post
 from ..helpers import problem, random_quaternions, rotation_distance
 
 IDENTITY = {"type": "cardan", "angles": [0, 0, 0]}
@@ -24,14 +25,6 @@ def tiny_client() -> Iterator[TestClient]:
     settings = Settings(max_frames=10, max_keys=3, max_points=4, max_frame_points=12)
     with TestClient(create_app(settings)) as c:
         yield c
-
-
-def post(client: TestClient, path: str, body: dict[str, Any]) -> dict[str, Any]:
-    r = client.post(path, json=body)
-    assert r.status_code == 200, r.text
-    assert "null" not in r.text
-    out: dict[str, Any] = r.json()
-    return out
 
 
 def quats(frames: list[dict[str, Any]]) -> np.ndarray:

@@ -9,19 +9,12 @@ import pytest
 from fastapi.testclient import TestClient
 from scipy.spatial.transform import Rotation
 
+from ..helpers import post_ok as post
 from ..helpers import problem, rotation_distance
 
 Z90 = {"type": "axis_angle", "axis": [0, 0, 1], "angle": 90}
 SRT = {"type": "srt", "scale": [2, 3, 4], "rotation": Z90, "translation": [10, 20, 30]}
 IDENTITY = {"type": "cardan", "angles": [0, 0, 0]}
-
-
-def post(client: TestClient, path: str, body: dict[str, Any]) -> dict[str, Any]:
-    r = client.post(path, json=body)
-    assert r.status_code == 200, r.text
-    assert "null" not in r.text
-    out: dict[str, Any] = r.json()
-    return out
 
 
 def parts(srt: dict[str, Any]) -> dict[str, Any]:

@@ -221,7 +221,7 @@ def test_block_tridiagonal_solver(m: int) -> None:
             dense[3 * k : 3 * k + 3, 3 * k - 3 : 3 * k] = L[k]
         if k < m - 1:
             dense[3 * k : 3 * k + 3, 3 * k + 3 : 3 * k + 6] = U[k]
-    x = interpolation._solve_block_tridiagonal(L, D, U, b)
+    x = interpolation._solve_factored(interpolation._factor_block_tridiagonal(L, D, U), b)
     np.testing.assert_allclose(x, np.linalg.solve(dense, b.ravel()).reshape(m, 3), atol=1e-14)
 
 
