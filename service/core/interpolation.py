@@ -2,7 +2,8 @@
 
 Keys are unit quaternions qᵢ at strictly increasing times tᵢ; a sample time t falls in the
 segment [tᵢ, tᵢ₊₁] (the last key's time in the last segment), at the fraction u = (t − tᵢ)/Δtᵢ.
-ρᵢ is the rotation vector of qᵢ⁻¹ qᵢ₊₁: the turn from key i to key i+1 about the body's axes.
+ρᵢ is the rotation vector of qᵢ⁻¹ qᵢ₊₁: the turn from key i to key i+1 about the body's axes;
+exp(r) is the quaternion of the rotation vector r, (cos |r|/2; r/|r| sin |r|/2).
 
 - ``slerp``: q(t) = qᵢ exp(u ρᵢ). It turns about one axis at the constant rate ρᵢ/Δtᵢ, so equal
   steps in t give equal angles (Shoemake, "Animating rotation with quaternion curves", 1985).
