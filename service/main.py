@@ -40,8 +40,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     errors.install(app)
     app.include_router(meta.router)
     app.include_router(rotations.router, prefix="/v1")
-    app.include_router(transforms.router, prefix="/v1")
-    app.include_router(interpolation.router, prefix="/v1")
+    app.include_router(transforms.router)  # these routers carry their /v1 prefix
+    app.include_router(interpolation.router)
     openapi.install(app)
     return app
 

@@ -62,7 +62,7 @@ PROBLEM_TYPES: dict[str, tuple[int, str, str]] = {
 }
 for _cls in vars(core_errors).values():
     if isinstance(_cls, type) and issubclass(_cls, RotationError):
-        PROBLEM_TYPES[_cls.code] = (422, _cls.title, " ".join((_cls.__doc__ or _cls.title).split()))
+        PROBLEM_TYPES[_cls.code] = (422, _cls.title, (_cls.__doc__ or _cls.title).strip())
 
 
 class ApiError(Exception):

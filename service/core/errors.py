@@ -63,39 +63,35 @@ class SingularMatrixError(RotationError):
 
 
 class NotAffineError(RotationError):
-    """A 4x4 matrix whose last column (row convention; last row in column convention) is not
-    (0, 0, 0, 1): a projective transform, which has no scale, rotation and translation."""
+    """A 4x4 matrix's last column (row convention) is not (0, 0, 0, 1): it is projective."""
 
     code = "not-affine"
     title = "4x4 matrix is not an affine transform"
 
 
 class ShearError(RotationError):
-    """The linear part of a transform is not a rotation times a scale on each axis (its scaled
-    axes are not perpendicular), so no scale, rotation and translation reproduce it."""
+    """A transform's axes are not perpendicular: no scale, rotation and translation give it."""
 
     code = "shear"
     title = "Transform has shear"
 
 
 class ReflectionError(RotationError):
-    """The linear part of a transform has a negative determinant (an odd number of negative
-    scales): which axis carries the minus sign is not determined by the matrix."""
+    """A transform mirrors space (det < 0) and the request does not say which axis to negate."""
 
     code = "reflection"
     title = "Transform contains a reflection"
 
 
 class KeyTimesError(RotationError):
-    """Keyframes need at least two keys at strictly increasing times, whose differences are
-    finite in float64."""
+    """Key times are not strictly increasing, or too far apart to subtract in float64."""
 
     code = "invalid-key-times"
     title = "Invalid key times"
 
 
 class OutOfRangeError(RotationError):
-    """A sample time lies outside the span of the keys and extrapolation is "error"."""
+    """A sample time lies outside the keys' span and extrapolation is "error"."""
 
     code = "out-of-range"
     title = "Time outside the keys"

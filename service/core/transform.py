@@ -104,14 +104,23 @@ def check(
     return C
 
 
+def _scaled(A: Array) -> tuple[Array, Array]:
+    """A / c with c = max |entry| (1 for a zero matrix), and c: entries near 1e308 or 1e-308
+    would overflow or lose precision inside the SVD and the inverse."""
+    c = np.max(np.abs(A), axis=(-2, -1))
+    c = np.where(c > 0, c, 1.0)
+    return A / c[..., None, None], c
+
+
 def _check_invertible(A: Array, name: str) -> None:
-    sv = np.linalg.svd(A, compute_uv=False)
-    singular = sv[..., -1] <= _SINGULAR * sv[..., 0]
+    sv = np.linalg.svd(_scaled(A)[0], compute_uv=False)
+    ratio = sv[..., -1] / np.where(sv[..., 0] > 0, sv[..., 0], 1.0)
+    singular = ratio <= _SINGULAR
     if singular.any():
         index = first_index(singular)
         raise SingularMatrixError(
-            f"{name} is singular: its 3x3 part flattens space (singular values "
-            f"{', '.join(f'{v:.3g}' for v in sv[index])}), so it has no inverse and no rotation",
+            f"{name} is singular: its 3x3 part flattens space (smallest singular value "
+            f"{float(ratio[index]):.3g} of the largest), so it has no inverse and no rotation",
             field=name,
             index=index,
         )
@@ -222,7 +231,8 @@ def inverse(
     C = check(M, vectors=vectors, tolerance=tolerance)
     A, t = C[..., :3, :3], C[..., :3, 3]
     _check_invertible(A, "matrix")
-    Ai = np.linalg.inv(A)
+    An, c = _scaled(A)
+    Ai = np.linalg.inv(An) / c[..., None, None]
     out = np.zeros_like(C)
     out[..., :3, :3] = Ai
     out[..., :3, 3] = -(Ai @ t[..., None])[..., 0]

@@ -46,6 +46,7 @@ def test_slerp_frames_are_equal_steps(client: TestClient) -> None:
     assert (out["method"], out["path"], out["extrapolation"]) == ("slerp", "shortest", "error")
     assert set(frames[0]) == {"t", "rotation", "angle"}  # no points asked for, none given
     assert set(frames[0]["rotation"]) == {"axis_angle"}
+    assert post(client, "/v1/slerp", {**body, "frames": 7.0})["frames"] == frames  # JSON's 7.0
 
 
 def test_slerp_matches_scipy_at_given_times(client: TestClient) -> None:
@@ -125,6 +126,8 @@ def test_cardan_lerp_is_labelled_and_uneven(client: TestClient) -> None:
     [
         ({"frames": 1}, ["body", "frames"], "greater_than_equal"),
         ({"frames": 2.5}, ["body", "frames"], "int_type"),
+        ({"frames": "3"}, ["body", "frames"], "int_type"),
+        ({"frames": True}, ["body", "frames"], "int_type"),
         ({}, ["body", "frames"], "missing"),
         ({"frames": 3, "times": [0.5]}, ["body", "times"], "one_of"),
         ({"times": []}, ["body", "times"], "too_short"),

@@ -188,5 +188,7 @@ def test_compose_order_and_inverse(client: TestClient, vectors: str) -> None:
     M2 = np.array(post(client, "/v1/transform", {**base, **parts(second)})["matrix"])
     np.testing.assert_allclose(chained["matrix"], M1 @ M2 if vectors == "row" else M2 @ M1,
                                atol=1e-13)  # fmt: skip
-    inverse = post(client, "/v1/transform/inverse", {**base, "transform": SRT})["matrix"]
+    r = client.post("/v1/transform/inverse", json={**base, "transform": SRT})
+    assert "-0.0" not in r.text
+    inverse = r.json()["matrix"]
     np.testing.assert_allclose(np.array(inverse) @ M1, np.eye(4), atol=1e-14)

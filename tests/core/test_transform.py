@@ -173,3 +173,15 @@ def test_mirroring_a_transform_mirrors_its_parts() -> None:
             vectors=vectors,
         )
         np.testing.assert_allclose(handedness.mirror_transform(M), mirrored, atol=1e-15)
+
+
+@pytest.mark.parametrize("size", [1e-300, 1e-150, 1e150, 1e300])
+def test_huge_and_tiny_scales(size: float) -> None:
+    q = axis_angle.to_quaternion([1, 2, 3], 0.4)
+    s = np.array([1.0, 2.0, 3.0]) * size
+    M = transform.from_parts(s, q, [1, 2, 3], vectors="row")
+    s2, q2, _ = transform.to_parts(M, vectors="row")
+    np.testing.assert_allclose(s2, s, rtol=1e-14)
+    assert rotation_distance(q2, q) < 1e-14
+    Mi = transform.inverse(M, vectors="row")
+    np.testing.assert_allclose(Mi[:3, :3] @ M[:3, :3], np.eye(3), atol=1e-14)

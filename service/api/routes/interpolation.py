@@ -24,7 +24,7 @@ from ..schemas.interpolation import (
     SlerpResponse,
 )
 
-router = APIRouter(tags=["interpolation"])
+router = APIRouter(prefix="/v1", tags=["interpolation"])
 
 INTERPOLATION_DOC = (
     CONVENTIONS_DOC
@@ -146,7 +146,7 @@ def slerp(body: SlerpRequest, settings: Settings) -> dict[str, Any]:
         for t, r, a in zip(times.tolist(), render(q, conv, body.to), angles.tolist(), strict=True)
     ]
     if carry:  # every frame's points in one batched rotation: (frames, points, 3)
-        points = quaternion.apply(q[:, None, :], points_in(body.points, conv)[None])
+        points = quaternion.apply(q[:, None, :], points_in(body.points, conv)[None]) + 0.0
         for frame, p in zip(frames, points, strict=True):
             frame["points"] = p
     return {
@@ -222,11 +222,10 @@ def keyframes(body: KeyframesRequest, settings: Settings) -> dict[str, Any]:
     q, omega = _sample(keys, key_times, times, body.method, body.extrapolation)
     if body.angular_velocity_frame == "world":
         omega = quaternion.apply(q, omega)
+    omega = conv.angle_out(omega) + 0.0  # + 0.0: no -0.0 in outputs
     frames = [
         {"time": t, "rotation": r, "angular_velocity": w}
-        for t, r, w in zip(
-            times.tolist(), render(q, conv, body.to), conv.angle_out(omega).tolist(), strict=True
-        )
+        for t, r, w in zip(times.tolist(), render(q, conv, body.to), omega.tolist(), strict=True)
     ]
     return {
         "frames": frames,

@@ -30,7 +30,7 @@ from ..schemas.transforms import (
     TransformRequest,
 )
 
-router = APIRouter(tags=["transforms"])
+router = APIRouter(prefix="/v1", tags=["transforms"])
 
 TRANSFORM_DOC = (
     CONVENTIONS_DOC
@@ -82,7 +82,8 @@ def _matrices(
 
 
 def _matrix_out(C: Array, conv: Conventions) -> dict[str, Any]:
-    return {"matrix": matrix.from_column(C, conv.vectors).tolist(), "conventions": conv.echo()}
+    M = matrix.from_column(C, conv.vectors) + 0.0  # + 0.0: no -0.0 in outputs
+    return {"matrix": M.tolist(), "conventions": conv.echo()}
 
 
 @operation(
@@ -160,10 +161,10 @@ def decompose_transform(body: DecomposeRequest, settings: Settings) -> dict[str,
     except RotationError as exc:
         raise located(exc, ("body", "matrix")) from None
     return {
-        "scale": scale.tolist(),
+        "scale": (scale + 0.0).tolist(),
         "rotation": render_one(q, conv, body.to),
-        "translation": translation.tolist(),
-        "reflection": bool(np.linalg.det(C[:3, :3]) < 0),
+        "translation": (translation + 0.0).tolist(),
+        "reflection": bool((scale < 0).any()),  # only a reflection makes a scale negative
         "conventions": conv.echo(),
     }
 
@@ -201,7 +202,8 @@ def apply_transform(body: ApplyRequest, settings: Settings) -> dict[str, Any]:
     conv = resolve(body)
     C = _matrices([body.transform], [("body", "transform")], conv, settings)[0]
     points = points_in(body.points, conv)
-    return {"points": transform.apply(C, points, vectors="column"), "conventions": conv.echo()}
+    points = transform.apply(C, points, vectors="column") + 0.0
+    return {"points": points, "conventions": conv.echo()}
 
 
 @operation(

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, Field
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema
 
 from .common import (
     CompositionFrame,
@@ -29,18 +29,37 @@ METHODS_DOC = (
     "rate. 'cardan_lerp': the Cardan angles interpolated linearly, for comparison only: uneven "
     "angles and not the shortest path."
 )
+
+
+def _whole(value: Any) -> Any:
+    """4.0 -> 4: JSON Schema counts a number with no fractional part as an integer."""
+    return int(value) if isinstance(value, float) and value.is_integer() else value
+
+
+# A frame count: a JSON integer, or a number with no fractional part such as 4.0; other
+# floats, strings and booleans are still rejected (by strict int validation).
+FrameCount = Annotated[
+    int, BeforeValidator(_whole), Field(ge=2), WithJsonSchema({"type": "integer", "minimum": 2})
+]
+
 EXTRAPOLATION_DOC = (
     "For times outside the keys: 'error' (default) rejects them; 'clamp' holds the end key; "
     "'extrapolate' keeps turning at the end key's angular velocity."
 )
 
 
+def _one_of(first: str, second: str) -> ConfigDict:
+    """A request that needs exactly one of two fields, as the JSON schema says it."""
+    return ConfigDict(json_schema_extra={"oneOf": [{"required": [first]}, {"required": [second]}]})
+
+
 class SlerpRequest(RotationRequest):
+    model_config = _one_of("frames", "times")
+
     start: RotationIn
     end: RotationIn
-    frames: int = Field(
+    frames: FrameCount = Field(
         2,
-        ge=2,
         description="Number of equally spaced frames, both ends included. Give this or `times`.",
         json_schema_extra=_no_default,
     )
@@ -68,6 +87,8 @@ class KeyIn(Strict):
 
 
 class KeyframesRequest(RotationRequest):
+    model_config = _one_of("times", "frame_rate")
+
     keys: list[KeyIn] = Field(min_length=2, description="At least two, strictly increasing times.")
     times: list[FiniteFloat] = Field(
         default_factory=list,
