@@ -78,6 +78,41 @@ class SingularMatrixError(RotationError):
     title = "Matrix is singular"
 
 
+class NotAffineError(RotationError):
+    """A 4x4 matrix's last column (row convention) is not (0, 0, 0, 1): it is projective."""
+
+    code = "not-affine"
+    title = "4x4 matrix is not an affine transform"
+
+
+class ShearError(RotationError):
+    """A transform's axes are not perpendicular: no scale, rotation and translation give it."""
+
+    code = "shear"
+    title = "Transform has shear"
+
+
+class ReflectionError(RotationError):
+    """A transform mirrors space (det < 0) and the request does not say which axis to negate."""
+
+    code = "reflection"
+    title = "Transform contains a reflection"
+
+
+class KeyTimesError(RotationError):
+    """Key times are not strictly increasing, or too far apart to subtract in float64."""
+
+    code = "invalid-key-times"
+    title = "Invalid key times"
+
+
+class OutOfRangeError(RotationError):
+    """A sample time lies outside the keys' span and extrapolation is "error"."""
+
+    code = "out-of-range"
+    title = "Time outside the keys"
+
+
 class InvalidSequenceError(RotationError):
     """An Euler sequence is not three lowercase axes without repeats in a row, or the frame is
     unknown."""

@@ -183,8 +183,6 @@ def test_slerp(container: tuple[str, int]) -> None:
             "end": {"type": "axis_angle", "axis": [0, 0, 1], "angle": 90},
         },
     )
-    if r.status_code == 404:
-        pytest.skip("the image has no /v1/slerp yet (404): it is being built in another branch")
     assert r.status_code == 200, r.text
     frames = r.json()["frames"]
     assert [f["t"] for f in frames] == pytest.approx([0, 0.5, 1])

@@ -13,7 +13,7 @@ from ...core import motion as kinematics
 from ...core import rigid_body as dynamics
 from ...core._arrays import TINY
 from ...core.errors import RotationError
-from ..conventions import Conventions, resolve
+from ..conventions import CONVENTIONS_DOC, Conventions, resolve
 from ..errors import located
 from ..operations import operation
 from ..rotations import check_count, points_in, render, to_quaternion, to_quaternions
@@ -28,7 +28,6 @@ from ..schemas.motion import (
     TrajectoryRequest,
     TrajectoryResponse,
 )
-from .rotations import CONVENTIONS_DOC
 
 router = APIRouter(prefix="/v1", tags=["motion"])
 
