@@ -5,12 +5,17 @@ from __future__ import annotations
 import sys
 from collections.abc import Callable
 
-from . import accuracy, load, motion
+# One BLAS thread, as in every server worker: importing the console script's module sets the
+# variables, and must happen before anything imports NumPy.
+import service.server  # noqa: F401, I001
+
+from . import accuracy, load, motion, perf
 
 SUITES: dict[str, Callable[[list[str]], None]] = {
     "accuracy": accuracy.main,
     "load": load.main,
     "motion": motion.main,
+    "perf": perf.main,
 }
 
 

@@ -125,6 +125,12 @@ class Settings(BaseSettings):
     body_timeout: float = Field(
         30.0, gt=0, description="Seconds a client may take to send its whole request body (408)."
     )
+    inline_max_bytes: int = Field(
+        256 * 1024,
+        ge=0,
+        description="Bodies up to this size are computed on the event loop; larger ones (and "
+        "the long-running operations) in the thread pool, so they cannot stall other requests.",
+    )
     max_in_flight: int = Field(
         256, ge=1, description="Requests in flight per worker before answering 503 + Retry-After."
     )

@@ -51,6 +51,19 @@ PROBLEM_TYPES: dict[str, tuple[int, str, str]] = {
         "Too many rotations, points, frames or steps for one request; split it, or raise the "
         "server's ROTATION_MAX_* setting.",
     ),
+    "missing-request-fields": (
+        422,
+        "Binary body without its request fields",
+        "A binary points body needs the rest of the request as a JSON object in the `request` "
+        "query parameter (which the OpenAPI schema can only mark optional, since JSON bodies "
+        "carry everything themselves).",
+    ),
+    "invalid-array": (
+        422,
+        "Binary array not usable",
+        "A binary points body is not an (n, 3) float64 .npy array, or raw float64 whose length "
+        "is not a multiple of 24 bytes, or is truncated.",
+    ),
     "non-finite-result": (
         422,
         "Result is not finite",

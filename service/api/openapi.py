@@ -9,6 +9,7 @@ responses.
 
 from __future__ import annotations
 
+import copy
 from typing import Any
 
 from fastapi import FastAPI
@@ -17,9 +18,10 @@ from pydantic import TypeAdapter
 from pydantic.json_schema import GenerateJsonSchema, JsonSchemaValue
 from pydantic_core import core_schema
 
+from .arrays import BINARY_TYPES
 from .errors import PROBLEM_MEDIA_TYPE, PROBLEM_TYPES
 from .middleware import OPEN_PATHS, UNLIMITED_PATHS
-from .operations import DOCS
+from .operations import DOCS, Binary
 from .schemas.common import Problem
 
 REF_TEMPLATE = "#/components/schemas/{model}"
@@ -56,6 +58,56 @@ def problem_response(status: int) -> dict[str, Any]:
         "description": ERROR_DESCRIPTIONS.get(status, PROBLEM_TYPES["http-error"][1]),
         "content": {PROBLEM_MEDIA_TYPE: {"schema": {"$ref": REF_TEMPLATE.format(model="Problem")}}},
     }
+
+
+BINARY_DOC = """
+
+**Binary points.** Instead of JSON, the points may be the body as a NumPy `.npy` array
+(`Content-Type: application/x-npy`, float64, shape (n, 3)) or as raw little-endian float64
+(`application/octet-stream`, x y z per point), with the other fields as a JSON object in the
+`request` query parameter. `Accept: application/x-npy` (or `application/octet-stream`) answers
+with the result points in that format ({result}), and the conventions in the `X-Conventions`
+header. For example, with `points.npy` written by `numpy.save`:
+
+    {example}
+"""
+BINARY_BODY = {"schema": {"type": "string", "format": "binary"}}
+
+
+def document_binary(
+    op: dict[str, Any], binary: Binary, request_ref: dict[str, Any], components: dict[str, Any]
+) -> None:
+    """Add the binary media types, the ``request`` query parameter and their description."""
+    name = request_ref["$ref"].rsplit("/", 1)[1]
+    fields = copy.deepcopy(components[name])
+    fields["properties"].pop("points", None)
+    if "points" in fields.get("required", []):
+        fields["required"].remove("points")
+    fields["title"] = f"{fields.get('title', name)} without points"
+    components[f"{name}Fields"] = fields
+    op.setdefault("parameters", []).append(
+        {
+            "name": "request",
+            "in": "query",
+            "required": False,
+            "description": "With a binary body (required then): the request's other fields, "
+            "as a JSON object. With a JSON body it is not needed, and checked if sent.",
+            "content": {
+                "application/json": {"schema": {"$ref": REF_TEMPLATE.format(model=f"{name}Fields")}}
+            },
+        }
+    )
+    op["requestBody"]["content"].update(dict.fromkeys(BINARY_TYPES, BINARY_BODY))
+    op["requestBody"]["description"] = "JSON, or the points as a binary array (see above)."
+    success = op["responses"]["200"]
+    success["content"].update(dict.fromkeys(BINARY_TYPES, BINARY_BODY))
+    success["headers"] = {
+        "X-Conventions": {
+            "description": "With a binary answer: the conventions, as JSON.",
+            "schema": {"type": "string"},
+        }
+    }
+    op["description"] += BINARY_DOC.format(result=binary.shape, example=binary.example)
 
 
 def build(app: FastAPI) -> dict[str, Any]:
@@ -106,6 +158,8 @@ def build(app: FastAPI) -> dict[str, Any]:
         }
         responses.update({str(status): problem_response(status) for status in doc.errors})
         op["responses"] = responses
+        if doc.binary:
+            document_binary(op, doc.binary, refs[(("request", n), "validation")], components)
 
     settings = app.state.settings
     for path, item in schema["paths"].items():

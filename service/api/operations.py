@@ -1,27 +1,37 @@
-"""How a JSON operation is served: read, validate, compute inline, encode with orjson.
+"""How an operation is served: read, validate, compute, encode with orjson (or binary).
 
 :func:`operation` turns a plain function ``handler(body, settings) -> dict`` into a route. The
-endpoint it registers is ``async def`` and calls the handler inline, without a thread-pool hop:
-measured on 2-core machines that serves 40-50 % more small requests than a ``def`` endpoint, and
-it is safe because settings bound the work of every request (checked before the work starts).
+endpoint it registers is ``async def``. A small request is computed inline, without a thread-pool
+hop: measured on 2-core machines that serves 40-50 % more small requests than a ``def`` endpoint,
+and it is safe because settings bound the work of every request (checked before the work starts).
 
-The body is validated by pydantic's Rust JSON parser straight from bytes (``validate_json``), about
-twice as fast as FastAPI's default ``json.loads`` + validation, and precise about where an error
-is. The response is encoded once by orjson, NumPy arrays included, without ``jsonable_encoder``.
-orjson writes a non-finite float as ``null``; no response of this API contains ``null``, so one in
-the output means a result overflowed, and the request gets a 422 instead of a silent ``null``.
+The exception, and where it is decided: a request whose body is larger than
+``ROTATION_INLINE_MAX_BYTES`` (default 256 KiB), or any request of an operation registered with
+``offload=True``, is parsed, computed and encoded in the thread pool (``run_in_threadpool``).
+Such work takes from tens of milliseconds to seconds (1,000,000 points as JSON; an integrator
+loop or up to 100,000 rendered frames for the offloaded /v1/trajectory, /v1/motion,
+/v1/integrate, /v1/rigid-body, /v1/slerp and /v1/keyframes), and inline it would stall every other
+request on the event loop meanwhile. The hop costs about 90 µs, nothing against such work. NumPy
+releases the GIL in its large loops; the parsers and pure-Python loops do not, but the event loop
+still gets the GIL every few milliseconds, so small requests keep being served.
 
-An operation registered with ``offload=True`` is the exception: its handler and the encoding run
-in the thread pool (``run_in_threadpool``), because at its limits it legitimately takes far
-longer than 50 ms (the /v1/trajectory, /v1/motion, /v1/integrate and /v1/rigid-body family:
-a sequential integrator loop, or rendering up to 100,000 frames) and would otherwise stall
-every other request on the event loop meanwhile. The hop costs about 90 µs per request.
+The JSON body is validated by pydantic's Rust parser straight from bytes (``validate_json``):
+about twice as fast as FastAPI's default ``json.loads`` + validation, precise about where an
+error is, and measured less sensitive to Python's garbage collector than orjson + NumPy
+(1,000,000 points: 670 ms against 1,126 ms with the collector on). The response is encoded once
+by orjson, NumPy arrays included. orjson writes a non-finite float as ``null``; no response of
+this API contains ``null``, so one in the output means a result overflowed, and the request gets
+a 422 instead of a silent ``null``.
+
+Operations registered with ``binary=`` also take and give their points as binary arrays (see
+:mod:`service.api.arrays`).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 from typing import Any, TypeVar, get_args
 
 import numpy as np
@@ -32,12 +42,24 @@ from pydantic import Tag, TypeAdapter, ValidationError
 from starlette.concurrency import run_in_threadpool
 
 from ..config import Settings
+from . import arrays
 from .errors import ApiError, from_validation_error, item
 
 Body = TypeVar("Body")
 Handler = Callable[[Any, Settings], dict[str, Any]]
 
 JSON_MEDIA_TYPE = "application/json"
+
+
+@dataclass(frozen=True)
+class Binary:
+    """An operation whose request ``points`` may arrive as a binary array, and whose result
+    points (``result(payload)``, an array of ``shape``) may be answered as one. ``example`` is
+    a curl command for the OpenAPI description."""
+
+    result: Callable[[dict[str, Any]], Any]
+    example: str
+    shape: str = "shape (n, 3)"
 
 
 @dataclass(frozen=True)
@@ -48,6 +70,7 @@ class OperationDoc:
     response: Any
     examples: dict[str, Any]
     errors: tuple[int, ...]
+    binary: Binary | None = None
 
 
 #: operationId -> documentation; read when the OpenAPI document is built
@@ -55,6 +78,15 @@ DOCS: dict[str, OperationDoc] = {}
 
 #: statuses every JSON operation can answer with a problem
 JSON_ERRORS = (400, 413, 415, 422)
+
+
+def binary_example(path: str, request: str) -> str:
+    """The curl command that sends points.npy to ``path`` and saves the answer as out.npy."""
+    return (
+        f"curl -s http://127.0.0.1:8000{path} -H 'content-type: application/x-npy' "
+        f"-H 'accept: application/x-npy' --url-query 'request={request}' "
+        "--data-binary @points.npy -o out.npy"
+    )
 
 
 def union_tags(annotation: Any) -> frozenset[str]:
@@ -66,28 +98,19 @@ def union_tags(annotation: Any) -> frozenset[str]:
     return frozenset(tags)
 
 
-def _is_json(content_type: str) -> bool:
-    media = content_type.split(";", 1)[0].strip().lower()
+def _media(content_type: str) -> str:
+    return content_type.split(";", 1)[0].strip().lower()
+
+
+def _is_json(media: str) -> bool:
     return media == JSON_MEDIA_TYPE or (
         media.startswith("application/") and media.endswith("+json")
     )
 
 
-async def read_json(
-    request: Request, adapter: TypeAdapter[Body], root_tags: frozenset[str] = frozenset()
-) -> Body:
-    """Validate the request body against ``adapter``; problems for every way it can be wrong.
+def parse_json(body: bytes, adapter: TypeAdapter[Body], root_tags: frozenset[str]) -> Body:
+    """Validate a JSON body against ``adapter``; 400/422 problems located at JSON paths.
     ``root_tags`` are the tags of the body's own union, if it is one (see errors._json_path)."""
-    content_type = request.headers.get("content-type", "")
-    if not _is_json(content_type):
-        msg = f"expected Content-Type application/json, got {content_type or 'none'!r}"
-        raise ApiError(
-            "unsupported-media-type",
-            msg,
-            [item(("header", "content-type"), msg, "unsupported_media_type")],
-            headers={"Accept-Post": JSON_MEDIA_TYPE},
-        )
-    body = await request.body()
     if not body.strip():
         msg = "the request body is empty; send a JSON object"
         raise ApiError("malformed-json", msg, [item(("body",), msg, "json_invalid")])
@@ -95,6 +118,43 @@ async def read_json(
         return adapter.validate_json(body, strict=True)
     except ValidationError as exc:
         raise from_validation_error(exc, body, root_tags) from None
+
+
+def parse_binary(body: bytes, media: str, request: str | None, adapter: TypeAdapter[Body]) -> Body:
+    """A request whose points are the binary body and whose other fields are the JSON object in
+    the ``request`` query parameter (which must not hold ``points``)."""
+    points = arrays.decode(body, media)
+    if request is None:
+        msg = "with a binary body, send the other fields as a JSON object in the query "
+        msg += "parameter `request`"
+        raise ApiError("missing-request-fields", msg, [item(QUERY_LOC, msg, "missing")])
+    parsed = parse_fields(request, adapter)
+    parsed._arrays["points"] = points  # type: ignore[attr-defined]
+    return parsed
+
+
+QUERY_LOC = ("query", "request")
+
+
+def parse_fields(request: str, adapter: TypeAdapter[Body]) -> Body:
+    """The ``request`` query parameter: a JSON object of every field but ``points``."""
+    loc = QUERY_LOC
+    try:
+        fields = orjson.loads(request)
+    except orjson.JSONDecodeError as exc:
+        msg = f"the `request` query parameter is not JSON: {exc}"
+        raise ApiError("malformed-json", msg, [item(loc, msg, "json_invalid")]) from None
+    if not isinstance(fields, dict) or "points" in fields:
+        msg = "`request` must be a JSON object without `points` (they are the binary body)"
+        raise ApiError("validation-error", msg, [item(loc, msg, "model_type")])
+    try:
+        parsed = adapter.validate_json(orjson.dumps({**fields, "points": []}), strict=True)
+    except ValidationError as exc:
+        problem = from_validation_error(exc, request.encode())
+        # the JSON paths lead into the query parameter, not into the body
+        problem.errors = [{**e, "loc": [*loc, *e["loc"][1:]]} for e in problem.errors]
+        raise problem from None
+    return parsed
 
 
 def encode(payload: dict[str, Any]) -> bytes:
@@ -117,28 +177,59 @@ def operation(
     examples: dict[str, Any],
     errors: tuple[int, ...] = JSON_ERRORS,
     offload: bool = False,
+    binary: Binary | None = None,
 ) -> Callable[[Handler], Handler]:
     """Register ``handler(body, settings) -> payload`` as ``POST path`` (see the module doc).
 
-    ``offload=True`` runs the handler and the encoding in the thread pool instead of inline.
+    ``offload=True`` always runs the work in the thread pool; ``binary`` lets the points travel
+    as binary arrays.
     """
     adapter: TypeAdapter[Any] = TypeAdapter(request)
     root_tags = union_tags(request)
+    accepted = (JSON_MEDIA_TYPE, *arrays.BINARY_TYPES) if binary else (JSON_MEDIA_TYPE,)
 
     def register(handler: Handler) -> Handler:
-        def respond(body: Any, settings: Settings) -> bytes:
-            # NumPy overflow is caught by encode(); a warning per request would only be noise.
+        def respond(
+            raw: bytes, media: str, query: str | None, answer: str | None, settings: Settings
+        ) -> tuple[bytes, str, dict[str, str]]:
+            if media in arrays.BINARY_TYPES:
+                body = parse_binary(raw, media, query, adapter)
+            else:
+                body = parse_json(raw, adapter, root_tags)
+                if query is not None:  # only used with binary bodies, but never wrong
+                    parse_fields(query, adapter)
+            # NumPy overflow is caught by the encoders; a warning per request would be noise.
             with np.errstate(all="ignore"):
-                return encode(handler(body, settings))
+                payload = handler(body, settings)
+            if answer is None or binary is None:
+                return encode(payload), JSON_MEDIA_TYPE, {}
+            points = binary.result(payload)
+            if not np.isfinite(points).all():
+                msg = "the result is not finite in float64 (overflow); use smaller inputs"
+                raise ApiError("non-finite-result", msg, [item(("body",), msg, "non_finite")])
+            headers = {"X-Conventions": orjson.dumps(payload.get("conventions", {})).decode()}
+            return arrays.encode(points, answer), answer, headers
 
         async def endpoint(http: Request) -> Response:
-            body = await read_json(http, adapter, root_tags)
-            settings = http.app.state.settings
-            if offload:
-                data = await run_in_threadpool(respond, body, settings)
+            media = _media(http.headers.get("content-type", ""))
+            if not (_is_json(media) or media in accepted):
+                msg = f"expected Content-Type {' or '.join(accepted)}, got {media or 'none'!r}"
+                raise ApiError(
+                    "unsupported-media-type",
+                    msg,
+                    [item(("header", "content-type"), msg, "unsupported_media_type")],
+                    headers={"Accept-Post": ", ".join(accepted)},
+                )
+            raw = await http.body()
+            settings: Settings = http.app.state.settings
+            answer = arrays.negotiate(http.headers.get("accept", "")) if binary else None
+            query = http.query_params.get("request") if binary else None
+            work = partial(respond, raw, media, query, answer, settings)
+            if offload or len(raw) > settings.inline_max_bytes:
+                data, media_out, headers = await run_in_threadpool(work)
             else:
-                data = respond(body, settings)
-            return Response(data, media_type=JSON_MEDIA_TYPE)
+                data, media_out, headers = work()
+            return Response(data, media_type=media_out, headers=headers)
 
         endpoint.__name__ = handler.__name__
         endpoint.__doc__ = handler.__doc__
@@ -150,7 +241,7 @@ def operation(
             summary=summary,
             description=description,
         )
-        DOCS[handler.__name__] = OperationDoc(request, response, examples, errors)
+        DOCS[handler.__name__] = OperationDoc(request, response, examples, errors, binary)
         return handler
 
     return register

@@ -111,6 +111,12 @@ def points_in(points: Sequence[Sequence[float]], conv: Conventions) -> Array:
     return handedness.mirror_points(p) if conv.mirrored else p
 
 
+def request_points(body: Any) -> Any:
+    """A request's ``points``: the binary body's (n, 3) array if it came as one, else the JSON
+    list (see api/operations.py). Use ``len()`` for limits and :func:`points_in` for the maths."""
+    return body._arrays.get("points", body.points)
+
+
 def render(q: Array, conv: Conventions, forms: Sequence[OutputForm]) -> list[dict[str, Any]]:
     """Requested output forms of unit quaternions (n, 4), one dict per rotation."""
     q = quaternion.canonical(q) + 0.0  # + 0.0 turns -0.0 into 0.0 throughout the outputs

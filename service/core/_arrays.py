@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import functools
+import math
 from collections.abc import Callable
-from typing import Any
+from typing import Any, TypeVar, cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -37,6 +39,65 @@ def as_array(x: Any, trailing: tuple[int, ...], name: str) -> Array:
         index = first_index(~finite)
         raise NonFiniteError(f"{name} has a non-finite value", field=name, index=index)
     return a
+
+
+#: Items per block in :func:`blockwise`: the temporaries of a kernel (tens of arrays of this
+#: many float64) then fit in a core's L2 cache. Measured at 1e6 items on this kind of machine:
+#: 4096-8192 is the sweet spot (matrix from quaternion 205 -> 58 ms, Hamilton product 100 -> 33).
+BLOCK = 8192
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+def blockwise(*core_ndims: int) -> Callable[[F], F]:
+    """Evaluate a batched kernel block by block over its (broadcast) batch.
+
+    A NumPy kernel of a few dozen element-wise operations streams each temporary through main
+    memory when the batch is large; in blocks of :data:`BLOCK` items they stay in cache, and the
+    interleaved writes of (..., 3, 3) or (..., 4) results stop thrashing it. ``core_ndims[i]``
+    is the number of trailing non-batch axes of the i-th positional argument; further arguments
+    and keywords are passed through. Results (an array or a tuple of arrays) have the batch as
+    their leading axes. Small batches call the kernel directly.
+    """
+
+    def decorate(kernel: F) -> F:
+        @functools.wraps(kernel)
+        def run(*args: Any, **kwargs: Any) -> Any:
+            k = len(core_ndims)
+            if all(np.size(a) <= BLOCK * 4 for a in args[:k]):
+                return kernel(*args, **kwargs)
+            arrays = [np.asarray(a) for a in args[:k]]
+            cores = [a.shape[a.ndim - c :] for a, c in zip(arrays, core_ndims, strict=True)]
+            pairs = list(zip(arrays, cores, strict=True))
+            batch = np.broadcast_shapes(*(a.shape[: a.ndim - len(c)] for a, c in pairs))
+            size = math.prod(batch)
+            flat = [np.broadcast_to(a, batch + c).reshape(size, *c) for a, c in pairs]
+            outputs: list[Array] = []
+            single = True
+            for start in range(0, size, BLOCK):
+                part = kernel(*(f[start : start + BLOCK] for f in flat), *args[k:], **kwargs)
+                single = not isinstance(part, tuple)
+                parts = (part,) if single else part
+                if not outputs:
+                    outputs = [np.empty((size, *p.shape[1:]), p.dtype) for p in parts]
+                for out, p in zip(outputs, parts, strict=True):
+                    out[start : start + BLOCK] = p
+            shaped = [out.reshape(*batch, *out.shape[1:]) for out in outputs]
+            return shaped[0] if single else tuple(shaped)
+
+        return cast(F, run)
+
+    return decorate
+
+
+def components(a: Array) -> Array:
+    """``a`` with its last axis moved first and made contiguous, for component-wise arithmetic.
+
+    In a (..., 4) array the components of one item are interleaved, so arithmetic on one of
+    them streams every cache line of the whole array; contiguous planes cut the memory traffic
+    by the number of components (measured at 1e6 quaternions: 5.3 ms -> 1.4 ms per add).
+    """
+    return np.ascontiguousarray(np.moveaxis(a, -1, 0))
 
 
 def safe_norm(v: Array) -> Array:

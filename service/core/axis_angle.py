@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from . import matrix
-from ._arrays import Array, as_array, safe_norm, unit
+from ._arrays import Array, as_array, blockwise, safe_norm, unit
 from .errors import NonFiniteError, first_index
 from .quaternion import canonical, rotation_angle
 
@@ -43,6 +43,7 @@ def to_quaternion(axis: Any, angle: Any) -> Array:
     return np.concatenate([np.cos(half)[..., None], n * np.sin(half)[..., None]], axis=-1)
 
 
+@blockwise(1)
 def from_quaternion(q: Array) -> tuple[Array, Array]:
     """Axis and angle of unit quaternions, with the angle in [0, π].
 
@@ -105,6 +106,12 @@ def rotvec_to_quaternion(vector: Any) -> Array:
         index = first_index(~np.isfinite(theta))
         raise NonFiniteError("vector is too long: its length overflows float64", field="vector",
                              index=index)  # fmt: skip
+    return _rotvec_to_quaternion(r)
+
+
+@blockwise(1)
+def _rotvec_to_quaternion(r: Array) -> Array:
+    theta = safe_norm(r)
     small = theta < _SMALL
     t2 = np.where(small, theta, 0.0) ** 2
     safe = np.where(small, 1.0, theta)
@@ -113,6 +120,7 @@ def rotvec_to_quaternion(vector: Any) -> Array:
     return np.concatenate([np.cos(0.5 * theta)[..., None], r * scale[..., None]], axis=-1)
 
 
+@blockwise(1)
 def quaternion_to_rotvec(q: Array) -> Array:
     """Rotation vectors (angle in [0, π]) of unit quaternions.
 

@@ -20,9 +20,9 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from ._arrays import Array, as_array
+from ._arrays import Array, as_array, blockwise
 from .errors import InvalidSequenceError
-from .quaternion import multiply
+from .quaternion import identity, turn
 
 Frame = Literal["extrinsic", "intrinsic"]
 
@@ -54,13 +54,6 @@ def check_sequence(sequence: str, frame: str) -> tuple[int, int, int]:
     return i, j, k
 
 
-def _elementary(axis: int, angle: Array) -> Array:
-    q = np.zeros((*angle.shape, 4))
-    q[..., 0] = np.cos(0.5 * angle)
-    q[..., 1 + axis] = np.sin(0.5 * angle)
-    return q
-
-
 def to_quaternion(angles: Any, sequence: str, frame: Frame) -> Array:
     """Unit quaternions of Euler angles (radians).
 
@@ -78,12 +71,19 @@ def to_quaternion(angles: Any, sequence: str, frame: Frame) -> Array:
     """
     axes = check_sequence(sequence, frame)
     a = as_array(angles, (3,), "angles")
-    q1, q2, q3 = (_elementary(axes[n], a[..., n]) for n in range(3))
-    if frame == "extrinsic":
-        return multiply(q3, multiply(q2, q1))
-    return multiply(q1, multiply(q2, q3))
+    return _to_quaternion(a, axes, frame == "extrinsic")
 
 
+@blockwise(1)
+def _to_quaternion(a: Array, axes: tuple[int, int, int], extrinsic: bool) -> Array:
+    # extrinsic: q = q3 q2 q1, each turn after the previous one; intrinsic: q = q1 q2 q3
+    q = identity(a.shape[:-1])
+    for n in range(3):
+        q = turn(q, axes[n], a[..., n], after=extrinsic)
+    return q
+
+
+@blockwise(1)
 def from_quaternion(q: Array, sequence: str, frame: Frame) -> tuple[Array, NDArray[np.bool_]]:
     """Euler angles of unit quaternions, with a gimbal-lock flag.
 

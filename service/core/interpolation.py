@@ -40,7 +40,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import axis_angle, euler, quaternion
-from ._arrays import TINY, Array, as_array, safe_norm
+from ._arrays import TINY, Array, as_array, blockwise, safe_norm
 from .errors import (
     KeyTimesError,
     NonFiniteError,
@@ -139,8 +139,24 @@ def slerp(q0: Array, q1: Array, u: Any, *, shortest: bool = True) -> Array:
         Fractions; 0 is q0 and 1 is q1 (to rounding). Others extrapolate at the same rate.
     """
     rho = relative_rotvec(q0, q1, shortest=shortest)
-    step = axis_angle.rotvec_to_quaternion(as_array(u, (), "u")[..., None] * rho)
-    return quaternion.multiply(q0, step)
+    return _along(q0, *_arc(q0, rho), as_array(u, (), "u"))
+
+
+def _arc(q0: Array, rho: Array) -> tuple[Array, Array]:
+    """(m, θ) of the arc q0 exp(u ρ): θ = |ρ| and m = q0 (0; ρ/θ) (m = 0 when ρ = 0)."""
+    theta = safe_norm(rho)
+    axis = rho / np.where(theta > 0, theta, 1.0)[..., None]
+    pure = np.concatenate([np.zeros_like(theta)[..., None], axis], axis=-1)
+    return quaternion.multiply(q0, pure), theta
+
+
+@blockwise(1, 1, 0, 0)
+def _along(q0: Array, m: Array, theta: Array, u: Array) -> Array:
+    """q0 exp(u ρ) = cos(uθ/2) q0 + sin(uθ/2) m: one sine and one cosine per sample, and unit
+    length by construction (q0 and m are orthogonal unit quaternions)."""
+    half = 0.5 * u * theta
+    result: Array = np.cos(half)[..., None] * q0 + np.sin(half)[..., None] * m
+    return result
 
 
 # --- the methods: (keys, dt, segment, fraction u, shortest) -> (q, body angular velocity) -------
@@ -150,9 +166,9 @@ Evaluator = Callable[[Array, Array, Index, Array, bool], tuple[Array, Array]]
 
 
 def _slerp(keys: Array, dt: Array, seg: Index, u: Array, shortest: bool) -> tuple[Array, Array]:
-    rho = relative_rotvec(keys[:-1], keys[1:], shortest=shortest)[seg]
-    step = axis_angle.rotvec_to_quaternion(u[:, None] * rho)
-    return quaternion.multiply(keys[seg], step), rho / dt[seg][:, None]
+    rho = relative_rotvec(keys[:-1], keys[1:], shortest=shortest)
+    m, theta = _arc(keys[:-1], rho)
+    return _along(keys[seg], m[seg], theta[seg], u), rho[seg] / dt[seg][:, None]
 
 
 def _nlerp(keys: Array, dt: Array, seg: Index, u: Array, shortest: bool) -> tuple[Array, Array]:

@@ -12,7 +12,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from ._arrays import Array, as_array
+from ._arrays import Array, as_array, blockwise, components
 from .errors import (
     ImproperRotationError,
     NotOrthogonalError,
@@ -50,6 +50,7 @@ def from_column(R: Array, vectors: Vectors) -> Array:
     return to_column(R, vectors)  # the transpose is its own inverse
 
 
+@blockwise(1)
 def from_quaternion(q: Array, *, vectors: Vectors) -> Array:
     """Rotation matrices of unit quaternions (w, x, y, z).
 
@@ -64,21 +65,22 @@ def from_quaternion(q: Array, *, vectors: Vectors) -> Array:
     -------
     ndarray, shape (..., 3, 3)
     """
-    w, x, y, z = np.moveaxis(q, -1, 0)
+    w, x, y, z = components(q)
     xx, yy, zz = x * x, y * y, z * z
     xy, xz, yz = x * y, x * z, y * z
     wx, wy, wz = w * x, w * y, w * z
-    R = np.stack(
+    flat = np.stack(
         [
-            np.stack([1 - 2 * (yy + zz), 2 * (xy - wz), 2 * (xz + wy)], axis=-1),
-            np.stack([2 * (xy + wz), 1 - 2 * (xx + zz), 2 * (yz - wx)], axis=-1),
-            np.stack([2 * (xz - wy), 2 * (yz + wx), 1 - 2 * (xx + yy)], axis=-1),
+            *(1 - 2 * (yy + zz), 2 * (xy - wz), 2 * (xz + wy)),
+            *(2 * (xy + wz), 1 - 2 * (xx + zz), 2 * (yz - wx)),
+            *(2 * (xz - wy), 2 * (yz + wx), 1 - 2 * (xx + yy)),
         ],
-        axis=-2,
+        axis=-1,
     )
-    return from_column(R, vectors)
+    return from_column(flat.reshape(*flat.shape[:-1], 3, 3), vectors)
 
 
+@blockwise(2)
 def to_quaternion(R: Array, *, vectors: Vectors) -> Array:
     """Unit quaternions of proper rotation matrices (not re-validated; see :func:`check`).
 

@@ -15,8 +15,8 @@ from ...core.errors import RotationError
 from ...core.interpolation import Extrapolation, Method
 from ..conventions import CONVENTIONS_DOC, resolve
 from ..errors import ApiError, Loc, item, located
-from ..operations import operation
-from ..rotations import check_count, points_in, render, to_quaternions
+from ..operations import Binary, binary_example, operation
+from ..rotations import check_count, points_in, render, request_points, to_quaternions
 from ..schemas.interpolation import (
     KeyframesRequest,
     KeyframesResponse,
@@ -80,6 +80,16 @@ def _sample(
     router,
     "/slerp",
     request=SlerpRequest,
+    offload=True,  # up to max_frames frames x max_frame_points points: can take a second
+    binary=Binary(
+        result=lambda payload: np.stack([frame["points"] for frame in payload["frames"]]),
+        example=binary_example(
+            "/v1/slerp",
+            '{"start": {"type": "cardan", "angles": [0, 0, 0]}, '
+            '"end": {"type": "cardan", "angles": [0, 0, 1]}, "frames": 5}',
+        ),
+        shape="shape (frames, n, 3): every frame's points",
+    ),
     response=SlerpResponse,
     summary="Interpolate between two rotations",
     description="Frames from `start` (t = 0) to `end` (t = 1): `frames` equally spaced ones, "
@@ -132,8 +142,9 @@ def slerp(body: SlerpRequest, settings: Settings) -> dict[str, Any]:
         check_count(len(body.times), settings.max_frames, ("body", "times"), "frames")
         times = np.array(body.times)
     carry = "points" in body.model_fields_set
+    given = request_points(body)
     if carry:
-        n = len(body.points)
+        n = len(given)
         check_count(n, settings.max_points, ("body", "points"), "points")
         check_count(len(times) * n, settings.max_frame_points, ("body", "points"), "frame points")
     locs = [("body", "start"), ("body", "end")]
@@ -146,7 +157,7 @@ def slerp(body: SlerpRequest, settings: Settings) -> dict[str, Any]:
         for t, r, a in zip(times.tolist(), render(q, conv, body.to), angles.tolist(), strict=True)
     ]
     if carry:  # every frame's points in one batched rotation: (frames, points, 3)
-        points = quaternion.apply(q[:, None, :], points_in(body.points, conv)[None]) + 0.0
+        points = quaternion.apply(q[:, None, :], points_in(given, conv)[None]) + 0.0
         for frame, p in zip(frames, points, strict=True):
             frame["points"] = p
     return {
@@ -162,6 +173,7 @@ def slerp(body: SlerpRequest, settings: Settings) -> dict[str, Any]:
     router,
     "/keyframes",
     request=KeyframesRequest,
+    offload=True,  # up to max_keys keys (a spline solve) and max_frames rendered frames
     response=KeyframesResponse,
     summary="Sample a keyframe timeline",
     description="Rotations through `keys` (at least two, strictly increasing `time`), sampled "

@@ -9,8 +9,16 @@ from fastapi import APIRouter
 from ...config import Settings
 from ...core import quaternion
 from ..conventions import CONVENTIONS_DOC, resolve
-from ..operations import operation
-from ..rotations import check_count, points_in, render, render_one, to_quaternion, to_quaternions
+from ..operations import Binary, binary_example, operation
+from ..rotations import (
+    check_count,
+    points_in,
+    render,
+    render_one,
+    request_points,
+    to_quaternion,
+    to_quaternions,
+)
 from ..schemas.rotations import (
     ComposeRequest,
     ComposeResponse,
@@ -84,6 +92,12 @@ def convert(body: Any, settings: Settings) -> dict[str, Any]:
     router,
     "/rotate",
     request=RotateRequest,
+    binary=Binary(
+        result=lambda payload: payload["points"],
+        example=binary_example(
+            "/v1/rotate", '{"rotation": {"type": "cardan", "angles": [0, 0, 1]}}'
+        ),
+    ),
     response=RotateResponse,
     summary="Rotate points",
     description="Apply one rotation to every point: v' = v R in row convention, v' = R v in "
@@ -102,10 +116,11 @@ def convert(body: Any, settings: Settings) -> dict[str, Any]:
     },
 )
 def rotate(body: RotateRequest, settings: Settings) -> dict[str, Any]:
-    check_count(len(body.points), settings.max_points, ("body", "points"), "points")
+    given = request_points(body)
+    check_count(len(given), settings.max_points, ("body", "points"), "points")
     conv = resolve(body)
     q = to_quaternion(body.rotation, ("body", "rotation"), conv, settings)
-    points = quaternion.apply(q, points_in(body.points, conv)) + 0.0  # no -0.0 in outputs
+    points = quaternion.apply(q, points_in(given, conv)) + 0.0  # no -0.0 in outputs
     return {"points": points, "conventions": conv.echo()}
 
 

@@ -14,8 +14,8 @@ from ...core._arrays import Array
 from ...core.errors import RotationError
 from ..conventions import CONVENTIONS_DOC, Conventions, resolve
 from ..errors import Loc, located
-from ..operations import operation
-from ..rotations import check_count, points_in, render_one, to_quaternions
+from ..operations import Binary, binary_example, operation
+from ..rotations import check_count, points_in, render_one, request_points, to_quaternions
 from ..schemas.transforms import (
     ApplyRequest,
     ApplyResponse,
@@ -173,6 +173,13 @@ def decompose_transform(body: DecomposeRequest, settings: Settings) -> dict[str,
     router,
     "/transform/apply",
     request=ApplyRequest,
+    binary=Binary(
+        result=lambda payload: payload["points"],
+        example=binary_example(
+            "/v1/transform/apply",
+            '{"transform": {"type": "srt", "scale": [2, 2, 2], "translation": [10, 0, 0]}}',
+        ),
+    ),
     response=ApplyResponse,
     summary="Transform points by a 4x4 matrix",
     description="(x' y' z' 1) = (x y z 1) M in row convention (M (x y z 1)ᵀ in column "
@@ -198,10 +205,11 @@ def decompose_transform(body: DecomposeRequest, settings: Settings) -> dict[str,
     },
 )
 def apply_transform(body: ApplyRequest, settings: Settings) -> dict[str, Any]:
-    check_count(len(body.points), settings.max_points, ("body", "points"), "points")
+    given = request_points(body)
+    check_count(len(given), settings.max_points, ("body", "points"), "points")
     conv = resolve(body)
     C = _matrices([body.transform], [("body", "transform")], conv, settings)[0]
-    points = points_in(body.points, conv)
+    points = points_in(given, conv)
     points = transform.apply(C, points, vectors="column") + 0.0
     return {"points": points, "conventions": conv.echo()}
 

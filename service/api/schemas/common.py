@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, PrivateAttr
 
 FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
 
@@ -137,6 +137,9 @@ class EulerSpec(Strict):
 
 class ConventionsIn(Strict):
     """Request-level conventions. Unset fields come from ``preset``; set ones override it."""
+
+    # Arrays that arrived as binary bodies instead of JSON fields (see api/operations.py).
+    _arrays: dict[str, Any] = PrivateAttr(default_factory=dict)
 
     preset: Preset = Field(
         "dxlib",

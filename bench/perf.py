@@ -1,0 +1,190 @@
+"""Speed, in one run: the NumPy core against scipy, and the HTTP service against its floors.
+
+Every figure is the median of repeated runs, and every ratio divides two figures measured in the
+same run on the same machine. Targets (issue 6) are printed beside the ratios; nothing asserts.
+
+1. Core vs scipy.spatial.transform in the same process, N = 1, 1e3, 1e6: Euler -> matrix,
+   quaternion -> Euler, one rotation applied to N points, slerp to N frames, composition of two
+   batches of N rotations.
+2. HTTP against a real uvicorn (1 worker) on loopback:
+   - single-rotation /v1/convert requests/s at 32 concurrent connections, as a fraction of a
+     bare hello-world route on the same server;
+   - /v1/rotate with 1e3, 1e5 and 1e6 points as JSON and as binary .npy, against the floor of
+     orjson parse + NumPy + orjson dump measured in the same run.
+
+Run: ``./dev bench perf`` (``--quick`` for a smoke run with small sizes and short loads).
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import json
+import statistics
+import time
+import warnings
+from collections.abc import Callable
+from typing import Any
+
+import httpx
+import numpy as np
+import orjson
+from scipy.spatial.transform import Rotation, Slerp
+
+from service.core import euler, interpolation, matrix, quaternion
+
+from .client import get, post, run_load, server
+
+Row = tuple[str, str, float, float, str]  # name, size, ours (s), reference (s), target
+
+
+def median_time(f: Callable[[], object], repeats: int) -> float:
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        f()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def repeats_for(n: int) -> int:
+    return 5 if n >= 1_000_000 else 25 if n >= 1000 else 200
+
+
+def core_rows(sizes: list[int]) -> list[Row]:
+    return [row for n in sizes for row in core_rows_at(n)]
+
+
+def core_rows_at(n: int) -> list[Row]:
+    rng = np.random.default_rng(0)
+    rows: list[Row] = []
+    reps = repeats_for(n)
+    angles = rng.uniform(-np.pi, np.pi, (n, 3))
+    q = euler.to_quaternion(angles, "xyz", "extrinsic")
+    q_scipy = q[:, [1, 2, 3, 0]]
+    size = f"{n:.0e}" if n > 1 else "1"
+
+    def ours_euler() -> object:
+        return matrix.from_quaternion(
+            euler.to_quaternion(angles, "xyz", "extrinsic"), vectors="column"
+        )
+
+    rows.append(("Euler xyz -> matrix", size, median_time(ours_euler, reps),
+                 median_time(lambda: Rotation.from_euler("xyz", angles).as_matrix(), reps),
+                 "<= 0.25 at 1e6"))  # fmt: skip
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # scipy's gimbal-lock warning
+        scipy_q = Rotation.from_quat(q_scipy)
+        rows.append(("quaternion -> Euler zyx", size,
+                     median_time(lambda: euler.from_quaternion(q, "zyx", "intrinsic"), reps),
+                     median_time(lambda: scipy_q.as_euler("ZYX"), reps), ""))  # fmt: skip
+    points = rng.normal(size=(n, 3))
+    one, one_scipy = q[0], Rotation.from_quat(q_scipy[0])
+    rows.append(("apply 1 rotation to N points", size,
+                 median_time(lambda: quaternion.apply(one, points), reps),
+                 median_time(lambda: one_scipy.apply(points), reps),
+                 "<= 1.5 at 1e6"))  # fmt: skip
+    u = np.linspace(0.0, 1.0, n)
+    q0, q1 = euler.to_quaternion([[0.1, 0.2, 0.3], [2.0, -1.0, 0.5]], "xyz", "extrinsic")
+    spherical = Slerp([0.0, 1.0], Rotation.from_quat(np.stack([q0, q1])[:, [1, 2, 3, 0]]))
+    rows.append(("slerp to N frames", size,
+                 median_time(lambda: interpolation.slerp(q0, q1, u), reps),
+                 median_time(lambda: spherical(u), reps), "<= 0.1 at 1e6"))  # fmt: skip
+    p = q[::-1].copy()
+    p_scipy = Rotation.from_quat(p[:, [1, 2, 3, 0]])
+    rows.append(("compose two batches of N", size,
+                 median_time(lambda: quaternion.multiply(p, q), reps),
+                 median_time(lambda: p_scipy * scipy_q, reps), ""))  # fmt: skip
+    return rows
+
+
+def npy(a: np.ndarray) -> bytes:
+    buffer = io.BytesIO()
+    np.save(buffer, a, allow_pickle=False)
+    return buffer.getvalue()
+
+
+def http_rows(port: int, sizes: list[int], seconds: float) -> list[Row]:
+    rows: list[Row] = []
+    rotation = {"type": "cardan", "angles": [0.1, 0.2, 0.3]}
+    with server(port, app="bench.apps:with_hello"):
+        run_load(port, [get("warm", "/bench/hello")], connections=32, duration=1.0)
+        hello, t_hello = run_load(port, [get("hello", "/bench/hello")], connections=32,
+                                  duration=seconds)  # fmt: skip
+        convert = post("convert", "/v1/convert", orjson.dumps({"rotation": rotation}))
+        conv, t_conv = run_load(port, [convert], connections=32, duration=seconds)
+        rate_hello, rate_conv = hello.total / t_hello, conv.total / t_conv
+        rows.append(("convert 1 rotation (all forms), req/s", "c=32", 1 / rate_conv,
+                     1 / rate_hello, ">= 0.5 of hello (ratio <= 2)"))  # fmt: skip
+        assert not conv.unexpected and not hello.unexpected, (conv.unexpected, hello.unexpected)
+
+        rng = np.random.default_rng(1)
+        query = {"request": json.dumps({"rotation": rotation})}
+        with httpx.Client(base_url=f"http://127.0.0.1:{port}", timeout=120) as client:
+            for n in sizes:
+                points = rng.normal(size=(n, 3))
+                body = orjson.dumps({"rotation": rotation, "points": points},
+                                    option=orjson.OPT_SERIALIZE_NUMPY)  # fmt: skip
+                reps = 3 if n >= 1_000_000 else 7 if n >= 100_000 else 31
+                R = matrix.from_quaternion(euler.cardan_to_quaternion(rotation["angles"]),
+                                           vectors="row")  # fmt: skip
+
+                def floor(body: bytes = body, R: Any = R) -> object:
+                    parsed = orjson.loads(body)
+                    p = np.array(parsed["points"], dtype=np.float64)
+                    return orjson.dumps({"points": p @ R}, option=orjson.OPT_SERIALIZE_NUMPY)
+
+                def json_call(body: bytes = body) -> object:
+                    r = client.post("/v1/rotate", content=body,
+                                    headers={"content-type": "application/json"})  # fmt: skip
+                    assert r.status_code == 200, r.text[:300]
+                    return r.content
+
+                binary = npy(points)
+
+                def binary_call(binary: bytes = binary) -> object:
+                    r = client.post("/v1/rotate", params=query, content=binary,
+                                    headers={"content-type": "application/x-npy",
+                                             "accept": "application/x-npy"})  # fmt: skip
+                    assert r.status_code == 200, r.text[:300]
+                    return r.content
+
+                size = f"{n:.0e}"
+                t_floor = median_time(floor, reps)
+                t_json = median_time(json_call, reps)
+                rows.append(("rotate JSON vs orjson+NumPy floor", size, t_json, t_floor,
+                             "<= 2 at 1e5"))  # fmt: skip
+                t_binary = median_time(binary_call, reps)
+                rows.append(("rotate binary .npy vs JSON", size, t_binary, t_json,
+                             "<= 0.1 at 1e6"))  # fmt: skip
+    return rows
+
+
+def print_table(title: str, rows: list[Row], unit: str = "ms") -> None:
+    print(f"\n{title}")
+    print(f"{'measurement':<40} {'N':>6} {'ours':>12} {'reference':>12} {'ratio':>7}  target")
+    for name, size, ours, ref, target in rows:
+        print(f"{name:<40} {size:>6} {ours * 1e3:>9.3f} {unit} {ref * 1e3:>9.3f} {unit} "
+              f"{ours / ref:>7.3f}  {target}")  # fmt: skip
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--quick", action="store_true", help="small sizes, short loads (smoke)")
+    parser.add_argument("--port", type=int, default=18941)
+    parser.add_argument("--skip-http", action="store_true")
+    args = parser.parse_args(argv)
+    core_sizes = [1, 1000] if args.quick else [1, 1000, 1_000_000]
+    http_sizes = [1000, 10_000] if args.quick else [1000, 100_000, 1_000_000]
+    print_table("Core vs scipy (median seconds per call; ratio = ours / scipy)",
+                core_rows(core_sizes))  # fmt: skip
+    if not args.skip_http:
+        rows = http_rows(args.port, http_sizes, 1.0 if args.quick else 5.0)
+        print_table("HTTP, 1 uvicorn worker on loopback (ratio = ours / reference)", rows)
+        _, _, ours, ref, _ = rows[0]
+        print(f"  convert: {1 / ours:,.0f} req/s vs hello-world {1 / ref:,.0f} req/s "
+              f"= {ref / ours:.0%} of hello-world")  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
