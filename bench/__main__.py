@@ -7,7 +7,7 @@ from collections.abc import Callable
 
 # One BLAS thread, as in every server worker: importing the console script's module sets the
 # variables, and must happen before anything imports NumPy.
-import service.server  # noqa: F401, I001
+import service.server  # noqa: F401
 
 from . import accuracy, load, motion, perf
 

@@ -157,9 +157,16 @@ def parse_fields(request: str, adapter: TypeAdapter[Body]) -> Body:
     return parsed
 
 
+def _contiguous(value: Any) -> Any:
+    """orjson serialises C-contiguous arrays only; views (transposes, slices) are copied."""
+    if isinstance(value, np.ndarray):
+        return np.ascontiguousarray(value)
+    raise TypeError(f"{type(value).__name__} is not JSON serialisable")
+
+
 def encode(payload: dict[str, Any]) -> bytes:
     """orjson bytes of a response payload; 422 if any number in it is not finite."""
-    data = orjson.dumps(payload, option=orjson.OPT_SERIALIZE_NUMPY)
+    data = orjson.dumps(payload, default=_contiguous, option=orjson.OPT_SERIALIZE_NUMPY)
     if b"null" in data:
         msg = "the result is not finite in float64 (overflow); use smaller inputs"
         raise ApiError("non-finite-result", msg, [item(("body",), msg, "non_finite_result")])

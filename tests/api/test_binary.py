@@ -190,3 +190,20 @@ def test_binary_is_documented(spec: dict[str, Any], path: str) -> None:
     fields = spec["components"]["schemas"][ref.rsplit("/", 1)[1]]
     assert "points" not in fields["properties"]
     assert "--data-binary @points.npy" in op["description"]
+
+
+@pytest.mark.parametrize("path", ["/v1/rotate", "/v1/transform/apply"])
+def test_large_point_sets_through_every_path(client: TestClient, path: str) -> None:
+    """Above 4 x BLOCK points the core takes its large-batch routes (blocks, einsum): the API
+    must serve those results as JSON and binary alike."""
+    points = np.random.default_rng(32).normal(size=(40_000, 3))
+    expected = json_points(client, path, points[:1000])
+    for media, accept in ((NPY, NPY), (NPY, "application/json")):
+        r = send(client, path, npy(points), media, accept)
+        assert r.status_code == 200, r.text[:300]
+        got = np.load(io.BytesIO(r.content)) if accept == NPY else np.array(r.json()["points"])
+        assert got.shape == (40_000, 3)
+        np.testing.assert_allclose(got[:1000], expected, rtol=0, atol=1e-12)
+    r = client.post(path, json={**REQUESTS[path], "points": points.tolist()})
+    assert r.status_code == 200, r.text[:300]
+    np.testing.assert_allclose(np.array(r.json()["points"])[:1000], expected, rtol=0, atol=1e-12)

@@ -259,3 +259,20 @@ def test_degree_paths_match_scipy_near_pi_tiny_and_gimbal(client: TestClient, an
 def from_rotvec_deg(v: np.ndarray) -> np.ndarray:
     q: np.ndarray = Rotation.from_rotvec(v, degrees=True).as_quat()[[3, 0, 1, 2]]
     return q
+
+
+def test_a_full_batch_takes_the_blocked_path_and_matches_scipy(client: TestClient) -> None:
+    q = random_quaternions(10_000, seed=33)  # above the core's direct-call size (8192 items)
+    body = {"preset": "scipy", "to": ["matrix", "euler", "rotation_vector"],
+            "euler": {"sequence": "zyz", "frame": "intrinsic"},
+            "rotations": [{"type": "quaternion", "w": w, "x": x, "y": y, "z": z}
+                          for w, x, y, z in q.tolist()]}  # fmt: skip
+    out = convert(client, body)["rotations"]
+    ref = Rotation.from_quat(q[:, [1, 2, 3, 0]])
+    np.testing.assert_allclose(np.array([o["matrix"] for o in out]), ref.as_matrix(), atol=1e-12)
+    np.testing.assert_allclose(np.array([o["rotation_vector"] for o in out]), ref.as_rotvec(),
+                               atol=1e-12)  # fmt: skip
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        expected = ref.as_euler("ZYZ")
+    assert angle_difference(np.array([o["euler"]["angles"] for o in out]), expected).max() < 1e-12
