@@ -11,6 +11,7 @@ from __future__ import annotations
 import asyncio
 import os
 import signal
+import socket
 import subprocess
 import sys
 import time
@@ -40,6 +41,20 @@ def post(name: str, path: str, body: bytes, expect: int = 200,
     if accept:
         head += f"Accept: {accept}\r\n"
     return Request(name, head.encode() + b"\r\n" + body, expect)
+
+
+def exchange(port: int, request: Request) -> tuple[int, bytes]:
+    """One request on a fresh connection, read with large buffers (for multi-MB payloads,
+    where a general client's per-chunk overhead would be measured instead of the server)."""
+    with socket.create_connection(("127.0.0.1", port)) as s:
+        s.sendall(request.raw)
+        reply = s.makefile("rb", buffering=1 << 20)
+        status = int(reply.readline().split()[1])
+        length = 0
+        while (line := reply.readline()) not in (b"\r\n", b""):
+            if line[:15].lower() == b"content-length:":
+                length = int(line[15:])
+        return status, reply.read(length)
 
 
 def get(name: str, path: str, expect: int = 200) -> Request:

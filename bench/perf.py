@@ -25,15 +25,15 @@ import time
 import warnings
 from collections.abc import Callable
 from typing import Any
+from urllib.parse import urlencode
 
-import httpx
 import numpy as np
 import orjson
 from scipy.spatial.transform import Rotation, Slerp
 
 from service.core import euler, interpolation, matrix, quaternion
 
-from .client import get, post, run_load, server
+from .client import Request, exchange, get, post, run_load, server
 
 Row = tuple[str, str, float, float, str]  # name, size, ours (s), reference (s), target
 
@@ -119,44 +119,40 @@ def http_rows(port: int, sizes: list[int], seconds: float) -> list[Row]:
         assert not conv.unexpected and not hello.unexpected, (conv.unexpected, hello.unexpected)
 
         rng = np.random.default_rng(1)
-        query = {"request": json.dumps({"rotation": rotation})}
-        with httpx.Client(base_url=f"http://127.0.0.1:{port}", timeout=120) as client:
-            for n in sizes:
-                points = rng.normal(size=(n, 3))
-                body = orjson.dumps({"rotation": rotation, "points": points},
-                                    option=orjson.OPT_SERIALIZE_NUMPY)  # fmt: skip
-                reps = 3 if n >= 1_000_000 else 7 if n >= 100_000 else 31
-                R = matrix.from_quaternion(euler.cardan_to_quaternion(rotation["angles"]),
-                                           vectors="row")  # fmt: skip
+        path = "/v1/rotate?" + urlencode({"request": json.dumps({"rotation": rotation})})
+        for n in sizes:
+            points = rng.normal(size=(n, 3))
+            body = orjson.dumps({"rotation": rotation, "points": points},
+                                option=orjson.OPT_SERIALIZE_NUMPY)  # fmt: skip
+            reps = 3 if n >= 1_000_000 else 7 if n >= 100_000 else 31
+            R = matrix.from_quaternion(euler.cardan_to_quaternion(rotation["angles"]),
+                                       vectors="row")  # fmt: skip
 
-                def floor(body: bytes = body, R: Any = R) -> object:
-                    parsed = orjson.loads(body)
-                    p = np.array(parsed["points"], dtype=np.float64)
-                    return orjson.dumps({"points": p @ R}, option=orjson.OPT_SERIALIZE_NUMPY)
+            def floor(body: bytes = body, R: Any = R) -> object:
+                parsed = orjson.loads(body)
+                p = np.array(parsed["points"], dtype=np.float64)
+                return orjson.dumps({"points": p @ R}, option=orjson.OPT_SERIALIZE_NUMPY)
 
-                def json_call(body: bytes = body) -> object:
-                    r = client.post("/v1/rotate", content=body,
-                                    headers={"content-type": "application/json"})  # fmt: skip
-                    assert r.status_code == 200, r.text[:300]
-                    return r.content
+            as_json = post("json", "/v1/rotate", body)
+            as_npy = post("npy", path, npy(points), content_type="application/x-npy",
+                          accept="application/x-npy")  # fmt: skip
 
-                binary = npy(points)
+            def call(request: Request) -> Callable[[], object]:
+                def run() -> object:
+                    status, reply = exchange(port, request)
+                    assert status == 200, reply[:300]
+                    return reply
 
-                def binary_call(binary: bytes = binary) -> object:
-                    r = client.post("/v1/rotate", params=query, content=binary,
-                                    headers={"content-type": "application/x-npy",
-                                             "accept": "application/x-npy"})  # fmt: skip
-                    assert r.status_code == 200, r.text[:300]
-                    return r.content
+                return run
 
-                size = f"{n:.0e}"
-                t_floor = median_time(floor, reps)
-                t_json = median_time(json_call, reps)
-                rows.append(("rotate JSON vs orjson+NumPy floor", size, t_json, t_floor,
-                             "<= 2 at 1e5"))  # fmt: skip
-                t_binary = median_time(binary_call, reps)
-                rows.append(("rotate binary .npy vs JSON", size, t_binary, t_json,
-                             "<= 0.1 at 1e6"))  # fmt: skip
+            size = f"{n:.0e}"
+            t_floor = median_time(floor, reps)
+            t_json = median_time(call(as_json), reps)
+            rows.append(("rotate JSON vs orjson+NumPy floor", size, t_json, t_floor,
+                         "<= 2 at 1e5"))  # fmt: skip
+            t_binary = median_time(call(as_npy), reps)
+            rows.append(("rotate binary .npy vs JSON", size, t_binary, t_json,
+                         "<= 0.1 at 1e6"))  # fmt: skip
     return rows
 
 

@@ -41,9 +41,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.include_router(meta.router)
     if settings.metrics_enabled:
         app.include_router(observability.router)
-    app.include_router(rotations.router)
-    app.include_router(motion.router)
-    app.include_router(transforms.router)
-    app.include_router(interpolation.router)
+    for family in (rotations, motion, transforms, interpolation):
+        # their routes are plain Starlette routes (see api.operations.OperationRoute)
+        app.router.routes.extend(family.router.routes)
     openapi.install(app)
     return app

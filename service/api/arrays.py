@@ -57,17 +57,19 @@ def decode(raw: bytes, media: str) -> Array:
             raise _invalid(f"the array must be float64, not {dtype}")
         if len(shape) != 2 or shape[1] != 3:
             raise _invalid(f"the array must have shape (n, 3), not {shape}")
-        data = raw[stream.tell() :]
-        if len(data) != shape[0] * 24:
+        start = stream.tell()
+        if len(raw) - start != shape[0] * 24:
             raise _invalid(
-                f"the array data is truncated or too long: {len(data)} bytes for {shape[0]} "
-                f"points ({shape[0] * 24} expected)"
+                f"the array data is truncated or too long: {len(raw) - start} bytes for "
+                f"{shape[0]} points ({shape[0] * 24} expected)"
             )
-        points = np.frombuffer(data, dtype=dtype).reshape(shape, order="F" if fortran else "C")
+        # a view of the body's bytes, not a copy (they are not written to)
+        points = np.frombuffer(raw, dtype=dtype, offset=start).reshape(
+            shape, order="F" if fortran else "C"
+        )
         points = points.astype(np.float64, copy=False)
-    finite = np.isfinite(points).all(axis=1)
-    if not finite.all():
-        index = int(np.argmin(finite))
+    if not np.isfinite(points).all():
+        index = int(np.argmin(np.isfinite(points).all(axis=1)))
         msg = f"point {index} has a non-finite coordinate"
         raise ApiError("non-finite", msg, [item(("body", "points", index), msg, "finite_number")])
     return points
@@ -78,9 +80,9 @@ def encode(points: Array, media: str) -> bytes:
     a = np.ascontiguousarray(points, dtype="<f8")
     if media == RAW:
         return a.tobytes()
-    buffer = io.BytesIO()
-    npy_format.write_array(buffer, a, allow_pickle=False)
-    return buffer.getvalue()
+    header = io.BytesIO()
+    npy_format.write_array_header_1_0(header, npy_format.header_data_from_array_1_0(a))
+    return b"".join((header.getvalue(), a.data))  # one copy of the data
 
 
 def _quality(value: str) -> float:

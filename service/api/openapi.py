@@ -118,12 +118,16 @@ def build(app: FastAPI) -> dict[str, Any]:
         routes=app.routes,
         tags=app.openapi_tags,
     )
-    operations = [
-        (op, DOCS[op["operationId"]])
-        for path in schema["paths"].values()
-        for op in path.values()
-        if op.get("operationId") in DOCS
-    ]
+    routed = {getattr(route, "name", None) for route in app.routes}
+    operations = []
+    for name, doc in DOCS.items():
+        if name not in routed:
+            continue
+        op: dict[str, Any] = {"tags": doc.tags, "summary": doc.summary,
+              "description": doc.description,
+              "operationId": name}  # fmt: skip
+        schema["paths"].setdefault(doc.path, {})["post"] = op
+        operations.append((op, doc))
     inputs: list[tuple[tuple[str, int], Any, TypeAdapter[Any]]] = [
         (("problem", 0), "serialization", TypeAdapter(Problem))
     ]

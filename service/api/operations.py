@@ -40,6 +40,8 @@ from fastapi import APIRouter, Request
 from fastapi.responses import Response
 from pydantic import Tag, TypeAdapter, ValidationError
 from starlette.concurrency import run_in_threadpool
+from starlette.routing import Route
+from starlette.types import Receive, Scope, Send
 
 from ..config import Settings
 from . import arrays
@@ -66,6 +68,10 @@ class Binary:
 class OperationDoc:
     """What the OpenAPI document says about an operation (see :mod:`service.api.openapi`)."""
 
+    path: str
+    summary: str
+    description: str
+    tags: list[str]
     request: Any
     response: Any
     examples: dict[str, Any]
@@ -173,6 +179,15 @@ def encode(payload: dict[str, Any]) -> bytes:
     return data
 
 
+class OperationRoute(Route):
+    """A Starlette route that records itself in the scope, as FastAPI's routes do, so that the
+    access log and metrics name it by its template (see observability._route_template)."""
+
+    async def handle(self, scope: Scope, receive: Receive, send: Send) -> None:
+        scope["route"] = self
+        await super().handle(scope, receive, send)
+
+
 def operation(
     router: APIRouter,
     path: str,
@@ -240,15 +255,24 @@ def operation(
 
         endpoint.__name__ = handler.__name__
         endpoint.__doc__ = handler.__doc__
-        router.add_api_route(
-            path,
-            endpoint,
-            methods=["POST"],
-            operation_id=handler.__name__,
-            summary=summary,
-            description=description,
+        # A plain Starlette route: the endpoint reads its own body, so FastAPI's per-request
+        # dependency solving would only cost time (~30 µs, a tenth of a small request); the
+        # OpenAPI document is built from DOCS instead (service.api.openapi).
+        full_path = router.prefix + path
+        router.routes.append(
+            OperationRoute(full_path, endpoint, methods=["POST"], name=handler.__name__)
         )
-        DOCS[handler.__name__] = OperationDoc(request, response, examples, errors, binary)
+        DOCS[handler.__name__] = OperationDoc(
+            full_path,
+            summary,
+            description,
+            [str(tag) for tag in router.tags],
+            request,
+            response,
+            examples,
+            errors,
+            binary,
+        )
         return handler
 
     return register

@@ -22,7 +22,9 @@ from .errors import Loc, limit_exceeded, located
 from .schemas.common import (
     AxisAngleIn,
     CardanIn,
+    EulerFrame,
     EulerIn,
+    EulerSequence,
     MatrixIn,
     OutputForm,
     QuaternionIn,
@@ -121,31 +123,40 @@ def render(q: Array, conv: Conventions, forms: Sequence[OutputForm]) -> list[dic
     """Requested output forms of unit quaternions (n, 4), one dict per rotation."""
     q = quaternion.canonical(q) + 0.0  # + 0.0 turns -0.0 into 0.0 throughout the outputs
     columns: dict[str, list[Any]] = {}
+    # Each intermediate is computed once: Cardan angles are the Euler xyz extrinsic ones (the
+    # default Euler output), and the rotation vector is the axis times the angle.
+    extracted: dict[tuple[str, str], tuple[Array, Any]] = {}
+
+    def angles_of(sequence: EulerSequence, frame: EulerFrame) -> tuple[list[Any], list[bool]]:
+        if (sequence, frame) not in extracted:
+            extracted[sequence, frame] = euler.from_quaternion(q, sequence, frame)
+        angles, lock = extracted[sequence, frame]
+        return conv.angle_out(angles).tolist(), lock.tolist()
+
     if "quaternion" in forms:
         columns["quaternion"] = [dict(zip("wxyz", row, strict=True)) for row in q.tolist()]
     if "matrix" in forms:
         columns["matrix"] = matrix.from_quaternion(q, vectors=conv.vectors).tolist()
     if "cardan" in forms:
-        angles, lock = euler.quaternion_to_cardan(q)
         columns["cardan"] = [
             {"angles": a, "gimbal_lock": g}
-            for a, g in zip(conv.angle_out(angles).tolist(), lock.tolist(), strict=True)
+            for a, g in zip(*angles_of("xyz", "extrinsic"), strict=True)
         ]
     if "euler" in forms:
-        angles, lock = euler.from_quaternion(q, conv.euler_sequence, conv.euler_frame)
         spec = {"sequence": conv.euler_sequence, "frame": conv.euler_frame}
         columns["euler"] = [
             {**spec, "angles": a, "gimbal_lock": g}
-            for a, g in zip(conv.angle_out(angles).tolist(), lock.tolist(), strict=True)
+            for a, g in zip(*angles_of(conv.euler_sequence, conv.euler_frame), strict=True)
         ]
-    if "axis_angle" in forms:
+    if "axis_angle" in forms or "rotation_vector" in forms:
         axis, angle = axis_angle.from_quaternion(q)
-        columns["axis_angle"] = [
-            {"axis": a, "angle": t}
-            for a, t in zip(axis.tolist(), conv.angle_out(angle).tolist(), strict=True)
-        ]
-    if "rotation_vector" in forms:
-        columns["rotation_vector"] = conv.angle_out(axis_angle.quaternion_to_rotvec(q)).tolist()
+        if "axis_angle" in forms:
+            columns["axis_angle"] = [
+                {"axis": a, "angle": t}
+                for a, t in zip(axis.tolist(), conv.angle_out(angle).tolist(), strict=True)
+            ]
+        if "rotation_vector" in forms:
+            columns["rotation_vector"] = conv.angle_out(axis * angle[..., None]).tolist()
     names = list(columns)
     return [dict(zip(names, values, strict=True)) for values in zip(*columns.values(), strict=True)]
 

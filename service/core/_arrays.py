@@ -95,9 +95,11 @@ def components(a: Array) -> Array:
 
     In a (..., 4) array the components of one item are interleaved, so arithmetic on one of
     them streams every cache line of the whole array; contiguous planes cut the memory traffic
-    by the number of components (measured at 1e6 quaternions: 5.3 ms -> 1.4 ms per add).
+    by the number of components (measured at 1e6 quaternions: 5.3 ms -> 1.4 ms per add). Tiny
+    arrays (single requests) are left as views: there the copy would cost more than it saves.
     """
-    return np.ascontiguousarray(np.moveaxis(a, -1, 0))
+    moved = a.transpose((a.ndim - 1, *range(a.ndim - 1)))  # np.moveaxis, without its checks
+    return np.ascontiguousarray(moved) if moved.size > 256 else moved
 
 
 def safe_norm(v: Array) -> Array:

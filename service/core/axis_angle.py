@@ -58,7 +58,7 @@ def from_quaternion(q: Array) -> tuple[Array, Array]:
     """
     q = canonical(q)
     s = safe_norm(q[..., 1:])
-    angle = rotation_angle(q)
+    angle = 2.0 * np.arctan2(s, q[..., 0])  # quaternion.rotation_angle, with |v| at hand
     safe = np.where(s > 0, s, 1.0)
     axis = np.where((s > 0)[..., None], q[..., 1:] / safe[..., None], np.array(IDENTITY_AXIS))
     return axis, angle

@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 
 from ._arrays import Array, as_array, blockwise
 from .errors import InvalidSequenceError
-from .quaternion import identity, turn
+from .quaternion import turn
 
 Frame = Literal["extrinsic", "intrinsic"]
 
@@ -77,8 +77,10 @@ def to_quaternion(angles: Any, sequence: str, frame: Frame) -> Array:
 @blockwise(1)
 def _to_quaternion(a: Array, axes: tuple[int, int, int], extrinsic: bool) -> Array:
     # extrinsic: q = q3 q2 q1, each turn after the previous one; intrinsic: q = q1 q2 q3
-    q = identity(a.shape[:-1])
-    for n in range(3):
+    q = np.zeros((*a.shape[:-1], 4))
+    q[..., 0] = np.cos(0.5 * a[..., 0])  # q1 itself, the first elementary rotation
+    q[..., 1 + axes[0]] = np.sin(0.5 * a[..., 0])
+    for n in (1, 2):
         q = turn(q, axes[n], a[..., n], after=extrinsic)
     return q
 

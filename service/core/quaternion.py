@@ -95,7 +95,7 @@ def turn(q: Array, axis: int, angle: Array, *, after: bool) -> Array:
     out[1 + axis] = c * k + s * w
     out[l1] = c * parts[l1] - sign * parts[l2]
     out[l2] = c * parts[l2] + sign * parts[l1]
-    return np.moveaxis(out, 0, -1)
+    return out.transpose((*range(1, out.ndim), 0))
 
 
 def conjugate(q: Array) -> Array:
@@ -110,12 +110,16 @@ def inverse(q: Array) -> Array:
     return conjugate(q) / n[..., None] / n[..., None]
 
 
+_LEAD_WEIGHTS = np.array([8.0, 4.0, 2.0, 1.0])
+
+
 @blockwise(1)
 def canonical(q: Array) -> Array:
     """Pick the sign of each quaternion so that w > 0, or w = 0 and the first non-zero of
     x, y, z is positive. q and −q are one rotation; this makes outputs unique."""
-    w, x, y, z = np.moveaxis(q, -1, 0)
-    flip = (w < 0) | ((w == 0) & ((x < 0) | ((x == 0) & ((y < 0) | ((y == 0) & (z < 0))))))
+    # The sign of 8 sgn(w) + 4 sgn(x) + 2 sgn(y) + sgn(z) is that of the first non-zero component:
+    # each weight exceeds the sum of those after it.
+    flip = np.sign(q) @ _LEAD_WEIGHTS < 0
     return np.where(flip[..., None], -q, q)
 
 
@@ -146,7 +150,7 @@ def apply(q: Array, points: Array) -> Array:
         # (measured at 1e6 points); for small ones its planning costs ~20 µs, so matmul.
         R = matrix.from_quaternion(q, vectors="row")
         if np.size(points) > 4 * BLOCK:
-            big: Array = np.einsum("...i,ij->...j", points, R, optimize=True)
+            big: Array = np.einsum("...i,ij->...j", points, R, optimize=True, order="C")
             return big
         result: Array = points @ R
         return result

@@ -120,7 +120,8 @@ def rotate(body: RotateRequest, settings: Settings) -> dict[str, Any]:
     check_count(len(given), settings.max_points, ("body", "points"), "points")
     conv = resolve(body)
     q = to_quaternion(body.rotation, ("body", "rotation"), conv, settings)
-    points = quaternion.apply(q, points_in(given, conv)) + 0.0  # no -0.0 in outputs
+    points = quaternion.apply(q, points_in(given, conv))
+    points += 0.0  # no -0.0 in outputs (in place: the array is ours and may hold 1e6 points)
     return {"points": points, "conventions": conv.echo()}
 
 

@@ -210,7 +210,8 @@ def apply_transform(body: ApplyRequest, settings: Settings) -> dict[str, Any]:
     conv = resolve(body)
     C = _matrices([body.transform], [("body", "transform")], conv, settings)[0]
     points = points_in(given, conv)
-    points = transform.apply(C, points, vectors="column") + 0.0
+    points = transform.apply(C, points, vectors="column")
+    points += 0.0  # no -0.0 in outputs (in place: the array is ours and may hold 1e6 points)
     return {"points": points, "conventions": conv.echo()}
 
 

@@ -166,8 +166,9 @@ class ConventionsIn(Strict):
         json_schema_extra=_no_default,
     )
     unit: Unit = Field("rad", description="Unit of every angle in the request and response.")
+    # default_factory, not a default: pydantic deep-copies a mutable default for every request
     euler: EulerSpec = Field(
-        EulerSpec(sequence="xyz", frame="extrinsic"),
+        default_factory=lambda: EulerSpec(sequence="xyz", frame="extrinsic"),
         description="Sequence and frame of the 'euler' output. Default from the preset.",
         json_schema_extra=_no_default,
     )
@@ -177,7 +178,7 @@ class RotationRequest(ConventionsIn):
     """A request whose answer contains rotations."""
 
     to: list[OutputForm] = Field(
-        list(OUTPUT_FORMS),
+        default_factory=lambda: list(OUTPUT_FORMS),
         min_length=1,
         description="Output forms to include (default: all).",
     )

@@ -75,7 +75,9 @@ class TrajectoryRequest(ConventionsIn):
 
 class MotionRequest(RotationRequest):
     position: Vec3 = Field((0.0, 0.0, 0.0), description="Initial position.")
-    rotation: RotationIn = Field(IDENTITY, description="Initial rotation (default identity).")
+    rotation: RotationIn = Field(
+        default_factory=lambda: IDENTITY, description="Initial rotation (default identity)."
+    )
     forward: Vec3 = Field(
         (0.0, 0.0, -1.0),
         description="The model's forward axis in its own axes (default -Z, as in the DX "
@@ -100,7 +102,9 @@ class Segment(Strict):
 
 
 class IntegrateBase(RotationRequest):
-    rotation: RotationIn = Field(IDENTITY, description="Orientation at t = 0 (default identity).")
+    rotation: RotationIn = Field(
+        default_factory=lambda: IDENTITY, description="Orientation at t = 0 (default identity)."
+    )
     dt: PositiveFloat = Field(description="Time step (any time unit, > 0).")
     frame: CompositionFrame = Field(
         "world",
@@ -152,7 +156,8 @@ class RigidBodyRequest(RotationRequest):
         "inertia tensor in body axes (symmetric positive definite; it is diagonalised)."
     )
     rotation: RotationIn = Field(
-        IDENTITY, description="Initial orientation, body -> world (default identity)."
+        default_factory=lambda: IDENTITY,
+        description="Initial orientation, body -> world (default identity).",
     )
     omega: Vec3 = Field(description="Initial angular velocity, in the request's unit per time.")
     omega_frame: Literal["body", "world"] = Field(
