@@ -111,12 +111,14 @@ def http_rows(port: int, sizes: list[int], seconds: float) -> list[Row]:
         run_load(port, [get("warm", "/bench/hello")], connections=32, duration=1.0)
         hello, t_hello = run_load(port, [get("hello", "/bench/hello")], connections=32,
                                   duration=seconds)  # fmt: skip
-        convert = post("convert", "/v1/convert", orjson.dumps({"rotation": rotation}))
-        conv, t_conv = run_load(port, [convert], connections=32, duration=seconds)
-        rate_hello, rate_conv = hello.total / t_hello, conv.total / t_conv
-        rows.append(("convert 1 rotation (all forms), req/s", "c=32", 1 / rate_conv,
-                     1 / rate_hello, ">= 0.5 of hello (ratio <= 2)"))  # fmt: skip
-        assert not conv.unexpected and not hello.unexpected, (conv.unexpected, hello.unexpected)
+        rate_hello = hello.total / t_hello
+        assert not hello.unexpected, hello.unexpected
+        for label, extra in (("all six forms", {}), ("quaternion only", {"to": ["quaternion"]})):
+            convert = post("convert", "/v1/convert", orjson.dumps({"rotation": rotation, **extra}))
+            conv, t_conv = run_load(port, [convert], connections=32, duration=seconds)
+            assert not conv.unexpected, conv.unexpected
+            rows.append((f"convert 1 rotation, {label}: s/req", "c=32", t_conv / conv.total,
+                         1 / rate_hello, ">= 0.5 of hello (ratio <= 2)"))  # fmt: skip
 
         rng = np.random.default_rng(1)
         path = "/v1/rotate?" + urlencode({"request": json.dumps({"rotation": rotation})})
@@ -177,9 +179,9 @@ def main(argv: list[str] | None = None) -> None:
     if not args.skip_http:
         rows = http_rows(args.port, http_sizes, 1.0 if args.quick else 5.0)
         print_table("HTTP, 1 uvicorn worker on loopback (ratio = ours / reference)", rows)
-        _, _, ours, ref, _ = rows[0]
-        print(f"  convert: {1 / ours:,.0f} req/s vs hello-world {1 / ref:,.0f} req/s "
-              f"= {ref / ours:.0%} of hello-world")  # fmt: skip
+        for name, _, ours, ref, _ in rows[:2]:
+            print(f"  {name.split(':')[0]}: {1 / ours:,.0f} req/s vs hello-world "
+                  f"{1 / ref:,.0f} req/s = {ref / ours:.0%} of hello-world")  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -143,14 +143,17 @@ def apply(q: Array, points: Array) -> Array:
     Returns
     -------
     ndarray, shape (..., 3)
+        For one quaternion and many points, possibly Fortran-ordered.
     """
     if q.ndim == 1:
         # One rotation for many points: v' = v R, a 3x3 product at memory bandwidth. For large
-        # batches einsum's BLAS path streams ~1.5x faster than matmul on (n, 3) x (3, 3)
-        # (measured at 1e6 points); for small ones its planning costs ~20 µs, so matmul.
+        # batches einsum's BLAS path (it computes Rᵀ vᵀ, so the result is Fortran-ordered) runs
+        # ~1.4x faster than matmul on (n, 3) x (3, 3) (measured at 1e6 points: 4.3 against
+        # 5.8 ms); asking it for C order would copy and cost 4x. For small batches its
+        # planning costs ~20 µs, so matmul.
         R = matrix.from_quaternion(q, vectors="row")
         if np.size(points) > 4 * BLOCK:
-            big: Array = np.einsum("...i,ij->...j", points, R, optimize=True, order="C")
+            big: Array = np.einsum("...i,ij->...j", points, R, optimize=True)
             return big
         result: Array = points @ R
         return result
