@@ -126,6 +126,14 @@ def to_quaternion(R: Array, *, vectors: Vectors) -> Array:
     return result
 
 
+def scaled(M: Array) -> tuple[Array, Array]:
+    """(M / c, c) with c = max |entry| per matrix (1 for a zero matrix): entries near 1e308 or
+    1e-308 would overflow or lose precision in a determinant, an SVD or an inverse."""
+    c = np.max(np.abs(M), axis=(-2, -1))
+    c = np.where(c > 0, c, 1.0)
+    return M / c[..., None, None], c
+
+
 def orthogonality_error(R: Array) -> Array:
     """max |RᵀR − I| per matrix (the same for either convention)."""
     gram = np.swapaxes(R, -1, -2) @ R
@@ -175,9 +183,7 @@ def check(
         Off by more than ``tolerance`` and ``orthonormalize`` is false.
     """
     M = as_array(R, (3, 3), name)
-    # Classify on M scaled to unit largest entry, so that det neither overflows nor underflows.
-    scale = np.max(np.abs(M), axis=(-2, -1))
-    det = np.linalg.det(M / np.where(scale > 0, scale, 1.0)[..., None, None])
+    det = np.linalg.det(scaled(M)[0])  # on the scaled matrix: no overflow, no underflow
     err = orthogonality_error(M)
     singular = np.abs(det) <= _SINGULAR
     if singular.any():

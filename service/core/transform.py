@@ -104,16 +104,8 @@ def check(
     return C
 
 
-def _scaled(A: Array) -> tuple[Array, Array]:
-    """A / c with c = max |entry| (1 for a zero matrix), and c: entries near 1e308 or 1e-308
-    would overflow or lose precision inside the SVD and the inverse."""
-    c = np.max(np.abs(A), axis=(-2, -1))
-    c = np.where(c > 0, c, 1.0)
-    return A / c[..., None, None], c
-
-
 def _check_invertible(A: Array, name: str) -> None:
-    sv = np.linalg.svd(_scaled(A)[0], compute_uv=False)
+    sv = np.linalg.svd(matrix.scaled(A)[0], compute_uv=False)
     ratio = sv[..., -1] / np.where(sv[..., 0] > 0, sv[..., 0], 1.0)
     singular = ratio <= _SINGULAR
     if singular.any():
@@ -231,7 +223,7 @@ def inverse(
     C = check(M, vectors=vectors, tolerance=tolerance)
     A, t = C[..., :3, :3], C[..., :3, 3]
     _check_invertible(A, "matrix")
-    An, c = _scaled(A)
+    An, c = matrix.scaled(A)
     Ai = np.linalg.inv(An) / c[..., None, None]
     out = np.zeros_like(C)
     out[..., :3, :3] = Ai

@@ -22,7 +22,7 @@ from service.core.errors import ZeroNormError
 from service.main import create_app
 
 from ..core.test_document import expected_figure_1, radtomat
-from ..helpers import problem, rotation_distance
+from ..helpers import post_ok, problem, rotation_distance
 
 PI = np.pi
 TENTH = {"type": "axis_angle", "angle": PI / 10}
@@ -43,14 +43,6 @@ def tiny() -> Iterator[TestClient]:
         yield c
 
 
-def post(client: TestClient, path: str, body: dict[str, Any]) -> dict[str, Any]:
-    r = client.post(path, json=body)
-    assert r.status_code == 200, r.text
-    assert "null" not in r.text
-    out: dict[str, Any] = r.json()
-    return out
-
-
 def quats(frames: list[dict[str, Any]]) -> np.ndarray:
     return np.array([[f["rotation"]["quaternion"][k] for k in "wxyz"] for f in frames])
 
@@ -65,7 +57,7 @@ def located(response: Any, status: int, type_: str) -> list[Any]:
 
 @pytest.mark.parametrize("method", ["quaternion", "matrix"])
 def test_trajectory_reproduces_figure_1(client: TestClient, method: str) -> None:
-    out = post(client, "/v1/trajectory", {**FIGURE_1, "method": method})
+    out = post_ok(client, "/v1/trajectory", {**FIGURE_1, "method": method})
     frames = np.array(out["frames"])
     assert frames.shape == (21, 1, 3)
     np.testing.assert_allclose(frames[:, 0], expected_figure_1(), rtol=0, atol=1e-12)
@@ -76,8 +68,8 @@ def test_trajectory_reproduces_figure_1(client: TestClient, method: str) -> None
 
 
 def test_trajectory_default_method_and_agreement(client: TestClient) -> None:
-    a = post(client, "/v1/trajectory", FIGURE_1)
-    b = post(client, "/v1/trajectory", {**FIGURE_1, "method": "matrix"})
+    a = post_ok(client, "/v1/trajectory", FIGURE_1)
+    b = post_ok(client, "/v1/trajectory", {**FIGURE_1, "method": "matrix"})
     assert a["method"] == "quaternion"
     assert np.abs(np.array(a["frames"]) - np.array(b["frames"])).max() < 1e-15
 
@@ -94,7 +86,7 @@ def test_trajectory_about_body_axes(client: TestClient, method: str) -> None:
     ]
     points = [[1, 0, 0], [0, 1, 0], [0.3, -0.2, 2]]
     body = {"unit": "deg", "points": points, "steps": steps, "method": method, "to": ["quaternion"]}
-    out = post(client, "/v1/trajectory", body)
+    out = post_ok(client, "/v1/trajectory", body)
     assert out["step_frames"] == ["world", "body"]
     q = np.array([[r["quaternion"][k] for k in "wxyz"] for r in out["rotations"]])
     assert q.shape == (6, 4)
@@ -103,7 +95,7 @@ def test_trajectory_about_body_axes(client: TestClient, method: str) -> None:
     assert rotation_distance(q[-1], final.as_quat()[[3, 0, 1, 2]]) < 1e-12
     np.testing.assert_allclose(out["frames"][-1], final.apply(points), atol=1e-12)
     # the same answer from /v1/compose with every step about the body axes
-    composed = post(
+    composed = post_ok(
         client,
         "/v1/compose",
         {
@@ -118,8 +110,10 @@ def test_trajectory_about_body_axes(client: TestClient, method: str) -> None:
 
 
 def test_trajectory_across_handedness_mirrors_points(client: TestClient) -> None:
-    left = post(client, "/v1/trajectory", {**FIGURE_1, "points": [[1, 0.5, 0.25]]})
-    right = post(client, "/v1/trajectory", {**FIGURE_1, **CONVENTIONS, "points": [[1, 0.5, 0.25]]})
+    left = post_ok(client, "/v1/trajectory", {**FIGURE_1, "points": [[1, 0.5, 0.25]]})
+    right = post_ok(
+        client, "/v1/trajectory", {**FIGURE_1, **CONVENTIONS, "points": [[1, 0.5, 0.25]]}
+    )
     np.testing.assert_allclose(
         right["frames"], handedness.mirror_points(np.array(left["frames"])), atol=1e-15
     )
@@ -197,7 +191,7 @@ def test_motion_sample_1(client: TestClient) -> None:
         "steps": n,
         "to": ["quaternion", "cardan"],
     }
-    out = post(client, "/v1/motion", body)
+    out = post_ok(client, "/v1/motion", body)
     assert len(out["frames"]) == n + 1 and out["frame"] == "world"
     psi = np.arange(n + 1) * r
     step = np.stack([-v * np.sin(psi), 0 * psi, -v * np.cos(psi)], axis=1)
@@ -220,7 +214,7 @@ def test_motion_sample_2_with_the_world_y_axis(client: TestClient, vectors: str)
         "to": ["quaternion"],
         "turn": {"type": "axis_angle", "axis": [0, 1, 0], "angle": rot},
     }
-    frames = post(client, "/v1/motion", body)["frames"]
+    frames = post_ok(client, "/v1/motion", body)["frames"]
     M = np.eye(4)
     for k, frame in enumerate(frames):
         got = np.array(frame["matrix"])
@@ -245,7 +239,7 @@ def test_motion_from_a_pose_about_body_axes(client: TestClient) -> None:
         "turn": {"type": "rotation_vector", "vector": [0.1, 0, 0]},
         "to": ["quaternion"],
     }
-    frames = post(client, "/v1/motion", body)["frames"]
+    frames = post_ok(client, "/v1/motion", body)["frames"]
     start = Rotation.from_euler("xyz", [0.2, 0.3, 0.4])
     pos = np.array([1.0, 2, 3])
     for k, frame in enumerate(frames):
@@ -265,8 +259,8 @@ def test_motion_across_handedness(client: TestClient) -> None:
         "to": ["quaternion"],
         "turn": {"type": "axis_angle", "axis": [1, 2, 3], "angle": 0.2},
     }
-    left = post(client, "/v1/motion", body)["frames"]
-    right = post(client, "/v1/motion", {**body, **CONVENTIONS})["frames"]
+    left = post_ok(client, "/v1/motion", body)["frames"]
+    right = post_ok(client, "/v1/motion", {**body, **CONVENTIONS})["frames"]
     S = np.diag([1.0, 1.0, -1.0, 1.0])
     for a, b in zip(left, right, strict=True):
         np.testing.assert_allclose(
@@ -321,7 +315,7 @@ def test_integrate_constant_omega(client: TestClient, frame: str) -> None:
         "rotation": {"type": "cardan", "angles": [10, 20, 30]},
         "to": ["quaternion"],
     }
-    out = post(client, "/v1/integrate", body)
+    out = post_ok(client, "/v1/integrate", body)
     assert out["frame"] == frame
     frames = out["frames"]
     t = np.array([f["t"] for f in frames])
@@ -334,7 +328,7 @@ def test_integrate_constant_omega(client: TestClient, frame: str) -> None:
 
 def test_integrate_angle_grows_as_omega_t(client: TestClient) -> None:
     body = {"omega": [0, 0, PI / 2], "dt": 0.25, "steps": 400, "to": ["axis_angle"]}
-    frames = post(client, "/v1/integrate", body)["frames"]
+    frames = post_ok(client, "/v1/integrate", body)["frames"]
     assert frames[4]["rotation"]["axis_angle"] == {
         "axis": [0.0, 0.0, 1.0],
         "angle": pytest.approx(PI / 2, abs=1e-15),
@@ -351,7 +345,7 @@ def test_integrate_segments_and_every(client: TestClient) -> None:
         "to": ["quaternion"],
         "segments": [{"omega": [0, 30, 0], "steps": 3}, {"omega": [30, 0, 0], "steps": 3}],
     }
-    frames = post(client, "/v1/integrate", body)["frames"]
+    frames = post_ok(client, "/v1/integrate", body)["frames"]
     assert [f["t"] for f in frames] == [0, 2, 4, 6]
     expected = Rotation.from_euler("YX", [90, 90], degrees=True)
     assert rotation_distance(quats(frames)[-1], expected.as_quat()[[3, 0, 1, 2]]) < 1e-14
@@ -369,8 +363,8 @@ def test_integrate_angular_velocity_mirrors_as_an_axial_vector(client: TestClien
         "to": ["quaternion"],
         "rotation": {"type": "cardan", "angles": [0.1, 0.2, 0.3]},
     }
-    left = quats(post(client, "/v1/integrate", body)["frames"])
-    right = quats(post(client, "/v1/integrate", {**body, **CONVENTIONS})["frames"])
+    left = quats(post_ok(client, "/v1/integrate", body)["frames"])
+    right = quats(post_ok(client, "/v1/integrate", {**body, **CONVENTIONS})["frames"])
     assert rotation_distance(right, handedness.mirror_quaternion(left)).max() < 1e-15
     # ... which is the right-handed integration of the mirrored ω from the mirrored start
     native = {
@@ -381,7 +375,7 @@ def test_integrate_angular_velocity_mirrors_as_an_axial_vector(client: TestClien
         "to": ["quaternion"],
         "rotation": {"type": "cardan", "angles": [-0.1, -0.2, 0.3]},
     }
-    again = quats(post(client, "/v1/integrate", native)["frames"])
+    again = quats(post_ok(client, "/v1/integrate", native)["frames"])
     assert rotation_distance(again, right).max() < 1e-15
 
 
@@ -441,7 +435,7 @@ def test_rigid_body_conservation_over_10000_steps(client: TestClient) -> None:
         "every": 1000,
         "to": ["quaternion"],
     }
-    out = post(client, "/v1/rigid-body", body)
+    out = post_ok(client, "/v1/rigid-body", body)
     frames = out["frames"]
     assert [f["t"] for f in frames] == pytest.approx(np.arange(11) * 1000 * dt, rel=1e-15)
     L = np.array([f["angular_momentum"] for f in frames])
@@ -470,7 +464,7 @@ def test_rigid_body_tennis_racket(client: TestClient) -> None:
         "every": 10,
         "to": ["quaternion"],
     }
-    out = post(client, "/v1/rigid-body", body)
+    out = post_ok(client, "/v1/rigid-body", body)
     w2 = np.array([f["omega_body"][1] for f in out["frames"]])
     assert w2[0] == 1 and w2.min() < -0.999  # the spin about the intermediate axis reverses
     L = np.array([f["angular_momentum"] for f in out["frames"]])
@@ -488,7 +482,7 @@ def test_rigid_body_world_frame_omega_in_degrees(client: TestClient) -> None:
         "steps": 2,
         "to": ["axis_angle"],
     }
-    frames = post(client, "/v1/rigid-body", body)["frames"]
+    frames = post_ok(client, "/v1/rigid-body", body)["frames"]
     # world Z is the body's Y, a principal axis: the spin stays put
     for f in frames:
         np.testing.assert_allclose(f["omega_world"], [0, 0, 90], atol=1e-13)
@@ -512,8 +506,8 @@ def test_rigid_body_across_handedness(client: TestClient) -> None:
         "every": 10,
         "to": ["quaternion"],
     }
-    left = post(client, "/v1/rigid-body", body)
-    right = post(client, "/v1/rigid-body", {**body, **CONVENTIONS})
+    left = post_ok(client, "/v1/rigid-body", body)
+    right = post_ok(client, "/v1/rigid-body", {**body, **CONVENTIONS})
     a, b = left["frames"], right["frames"]
     assert rotation_distance(quats(b), handedness.mirror_quaternion(quats(a))).max() < 1e-13
     for key in ("omega_body", "omega_world", "angular_momentum"):
@@ -527,11 +521,11 @@ def test_rigid_body_across_handedness(client: TestClient) -> None:
 
 def test_rigid_body_at_rest_has_no_nan(client: TestClient) -> None:
     many = {"inertia": [1, 2, 3], "omega": [0, 1, 0], "dt": 0.1, "steps": 3, "every": 10**30}
-    assert [f["t"] for f in post(client, "/v1/rigid-body", many)["frames"]] == [
+    assert [f["t"] for f in post_ok(client, "/v1/rigid-body", many)["frames"]] == [
         0,
         0.30000000000000004,
     ]
-    out = post(
+    out = post_ok(
         client, "/v1/rigid-body", {"inertia": [1, 2, 3], "omega": [0, 0, 0], "dt": 0.1, "steps": 3}
     )
     assert out["drift"] == {"angular_momentum": 0.0, "energy": 0.0}

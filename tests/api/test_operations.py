@@ -2,21 +2,12 @@
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 import pytest
 from fastapi.testclient import TestClient
 from scipy.spatial.transform import Rotation
 
-from ..helpers import problem, rotation_distance
-
-
-def post(client: TestClient, path: str, body: dict[str, Any]) -> dict[str, Any]:
-    r = client.post(path, json=body)
-    assert r.status_code == 200, r.text
-    out: dict[str, Any] = r.json()
-    return out
+from ..helpers import post_ok, problem, rotation_distance
 
 
 def quat(d: dict[str, float]) -> np.ndarray:
@@ -32,7 +23,7 @@ def test_rotate_matches_scipy_and_ignores_the_matrix_convention(client: TestClie
     for vectors, M in (("column", col), ("row", col.T)):
         body = {"vectors": vectors, "points": points.tolist(),
                 "rotation": {"type": "matrix", "matrix": M.tolist()}}  # fmt: skip
-        out = post(client, "/v1/rotate", body)
+        out = post_ok(client, "/v1/rotate", body)
         np.testing.assert_allclose(out["points"], expected, rtol=0, atol=1e-12)
         assert out["conventions"]["vectors"] == vectors
 
@@ -40,18 +31,18 @@ def test_rotate_matches_scipy_and_ignores_the_matrix_convention(client: TestClie
 def test_rotate_quarter_turn(client: TestClient) -> None:
     body = {"unit": "deg", "points": [[1, 0, 0], [0, 0, 1]],
             "rotation": {"type": "axis_angle", "axis": [0, 0, 1], "angle": 90}}  # fmt: skip
-    np.testing.assert_allclose(post(client, "/v1/rotate", body)["points"],
+    np.testing.assert_allclose(post_ok(client, "/v1/rotate", body)["points"],
                                [[0, 1, 0], [0, 0, 1]], atol=1e-15)  # fmt: skip
 
 
 def test_rotate_across_handedness_mirrors_points(client: TestClient) -> None:
     body = {"handedness": "left", "output_handedness": "right", "points": [[1, 2, 3]],
             "rotation": {"type": "cardan", "angles": [0, 0, 0]}}  # fmt: skip
-    assert post(client, "/v1/rotate", body)["points"] == [[1, 2, -3]]
-    rotated = post(
+    assert post_ok(client, "/v1/rotate", body)["points"] == [[1, 2, -3]]
+    rotated = post_ok(
         client, "/v1/rotate", {**body, "rotation": {"type": "cardan", "angles": [0.5, 0.2, -0.4]}}
     )
-    same = post(
+    same = post_ok(
         client,
         "/v1/rotate",
         {
@@ -65,7 +56,7 @@ def test_rotate_across_handedness_mirrors_points(client: TestClient) -> None:
 
 def test_rotate_empty_and_limits(client: TestClient, small_client: TestClient) -> None:
     r = {"type": "cardan", "angles": [1, 2, 3]}
-    assert post(client, "/v1/rotate", {"rotation": r, "points": []})["points"] == []
+    assert post_ok(client, "/v1/rotate", {"rotation": r, "points": []})["points"] == []
     assert small_client.post(
         "/v1/rotate", json={"rotation": r, "points": [[0, 0, 0]] * 5}
     ).is_success
@@ -84,10 +75,10 @@ def test_compose_world_and_body(client: TestClient) -> None:
     rotations = [{"type": "axis_angle", "axis": [1, 0, 0], "angle": 0.1},
                  {"type": "axis_angle", "axis": [0, 1, 0], "angle": 0.2},
                  {"type": "axis_angle", "axis": [0, 0, 1], "angle": 0.3}]  # fmt: skip
-    world = post(client, "/v1/compose", {"rotations": rotations, "to": ["cardan", "matrix"]})
+    world = post_ok(client, "/v1/compose", {"rotations": rotations, "to": ["cardan", "matrix"]})
     np.testing.assert_allclose(world["rotation"]["cardan"]["angles"], [0.1, 0.2, 0.3], atol=1e-15)
     assert world["frame"] == "world"
-    body = post(
+    body = post_ok(
         client,
         "/v1/compose",
         {
@@ -99,7 +90,7 @@ def test_compose_world_and_body(client: TestClient) -> None:
     )
     np.testing.assert_allclose(body["rotation"]["euler"]["angles"], [0.1, 0.2, 0.3], atol=1e-15)
     # row convention: first applied first in the product
-    Rs = [np.array(post(client, "/v1/convert", {"rotation": r, "to": ["matrix"]})["rotation"]
+    Rs = [np.array(post_ok(client, "/v1/convert", {"rotation": r, "to": ["matrix"]})["rotation"]
                    ["matrix"]) for r in rotations]  # fmt: skip
     np.testing.assert_allclose(world["rotation"]["matrix"], Rs[0] @ Rs[1] @ Rs[2], atol=1e-15)
 
@@ -108,7 +99,7 @@ def test_compose_matches_scipy_on_a_long_chain(client: TestClient) -> None:
     rvs = np.random.default_rng(5).normal(size=(257, 3))
     body = {"rotations": [{"type": "rotation_vector", "vector": list(v)} for v in rvs],
             "to": ["quaternion"]}  # fmt: skip
-    q = quat(post(client, "/v1/compose", body)["rotation"]["quaternion"])
+    q = quat(post_ok(client, "/v1/compose", body)["rotation"]["quaternion"])
     ref = Rotation.identity()
     for v in rvs:
         ref = Rotation.from_rotvec(v) * ref
@@ -126,7 +117,7 @@ def test_relative_rotation_and_angle(client: TestClient, frame: str) -> None:
     body = {"preset": "scipy", "frame": frame, "to": ["quaternion"],
             "start": {"type": "rotation_vector", "vector": list(a.as_rotvec())},
             "end": {"type": "rotation_vector", "vector": list(b.as_rotvec())}}  # fmt: skip
-    out = post(client, "/v1/relative", body)
+    out = post_ok(client, "/v1/relative", body)
     expected = b * a.inv() if frame == "world" else a.inv() * b
     assert (
         rotation_distance(quat(out["rotation"]["quaternion"]), expected.as_quat()[[3, 0, 1, 2]])
@@ -140,6 +131,6 @@ def test_relative_in_degrees(client: TestClient) -> None:
     body = {"unit": "deg", "to": ["axis_angle"],
             "start": {"type": "cardan", "angles": [0, 0, 10]},
             "end": {"type": "cardan", "angles": [0, 0, 40]}}  # fmt: skip
-    out = post(client, "/v1/relative", body)
+    out = post_ok(client, "/v1/relative", body)
     assert out["angle"] == pytest.approx(30, abs=1e-12)
     np.testing.assert_allclose(out["rotation"]["axis_angle"]["axis"], [0, 0, 1], atol=1e-15)
