@@ -4,11 +4,15 @@ from __future__ import annotations
 
 import json
 import re
+import subprocess
+import sys
 from pathlib import Path
 from typing import Any
 
 import pytest
 from fastapi.testclient import TestClient
+
+from .servers import serve
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 CALL = re.compile(r"^\$ curl -s http://127\.0\.0\.1:8000(?P<path>\S+)(?P<rest>.*)$")
@@ -20,7 +24,7 @@ def examples() -> list[tuple[str, str | None, str]]:
     found = []
     for n, line in enumerate(lines):
         m = CALL.match(line)
-        if m:
+        if m and "--data-binary" not in line:  # binary examples: test_binary_example below
             d = DATA.search(m["rest"])
             found.append((m["path"], d["data"] if d else None, lines[n + 1]))
     return found
@@ -54,3 +58,31 @@ def test_readme_example_output_is_real(
     else:
         r = client.post(path, content=data, headers={"content-type": "application/json"})
     assert close(r.json(), json.loads(output)), r.text
+
+
+def console_blocks() -> list[list[str]]:
+    blocks: list[list[str]] = []
+    current: list[str] | None = None
+    for line in README.read_text().splitlines():
+        if line.startswith("```console"):
+            current = []
+        elif line.startswith("```") and current is not None:
+            blocks.append(current)
+            current = None
+        elif current is not None:
+            current.append(line)
+    return blocks
+
+
+def test_binary_example_runs_for_real(tmp_path: Path) -> None:
+    """The README's binary session, run in a shell against a real server: same output."""
+    (block,) = [b for b in console_blocks() if any("--data-binary" in line for line in b)]
+    commands = [line[2:] for line in block if line.startswith("$ ")]
+    expected = [line for line in block if not line.startswith("$ ")]
+    with serve() as server:
+        script = "\n".join(commands).replace("http://127.0.0.1:8000", server.base)
+        script = script.replace("python3 ", f"{sys.executable} ")
+        run = subprocess.run(["bash", "-e", "-c", script], cwd=tmp_path, capture_output=True,
+                             text=True, timeout=60)  # fmt: skip
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.splitlines() == expected
