@@ -53,6 +53,9 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--duration", type=float, default=60.0, help="minimum seconds")
     parser.add_argument("--requests", type=int, default=100_000, help="minimum requests")
     parser.add_argument("--max-duration", type=float, default=300.0, help="hard stop, seconds")
+    parser.add_argument("--check", action="store_true",
+                        help="exit 1 on any unexpected answer, connection error or server death "
+                        "(for a CI smoke run; never on timings)")  # fmt: skip
     args = parser.parse_args(argv)
 
     requests = mix()
@@ -80,6 +83,8 @@ def main(argv: list[str] | None = None) -> None:
     print(f"memory       RSS {before / 2**20:.1f} MiB after warm-up -> {after / 2**20:.1f} MiB "
           f"at the end ({growth:+.1f} %)")  # fmt: skip
     print(f"server       {'still serving' if alive else 'DIED'}")
+    if args.check and (tally.unexpected or tally.transport_errors or not alive):
+        raise SystemExit(1)
 
 
 if __name__ == "__main__":
