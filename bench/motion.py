@@ -3,9 +3,6 @@ core, in-process through the ASGI app, and over real HTTP against a uvicorn serv
 
 from __future__ import annotations
 
-import socket
-import subprocess
-import sys
 import time
 from collections.abc import Callable
 from typing import Any
@@ -18,6 +15,9 @@ from service.config import Settings
 from service.core import quaternion, rigid_body
 from service.core.motion import trajectory
 from service.main import create_app
+from tests.servers import free_port
+
+from .client import server
 
 PI = np.pi
 OMEGA = np.array([0.3, -0.5, 1.0])
@@ -76,13 +76,6 @@ CASES = [
 ]
 
 
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port: int = s.getsockname()[1]
-        return port
-
-
 def timings() -> None:
     q0 = quaternion.identity()
     print("\ncore rigid_body.simulate, I = (1, 2, 3)")
@@ -90,7 +83,7 @@ def timings() -> None:
         ms = best(lambda: rigid_body.simulate([1, 2, 3], q0, OMEGA, DT, steps))  # noqa: B023
         print(f"  {steps:>7} steps  {ms:7.1f} ms")
 
-    with TestClient(create_app(Settings())) as client:
+    with TestClient(create_app(Settings(access_log=False))) as client:
         print("\nPOST /v1/rigid-body in-process (ASGI TestClient): steps, every, forms, size")
         for steps, every, to in CASES:
             b = body(steps, every, to)
@@ -99,28 +92,13 @@ def timings() -> None:
             print(f"  {steps:>7} {every:>5} {len(to)} {size / 1e6:6.2f} MB  {ms:7.1f} ms")
 
     port = free_port()
-    server = subprocess.Popen(
-        [sys.executable, "-m", "uvicorn", "service.main:create_app", "--factory",
-         "--port", str(port), "--log-level", "warning"],
-    )  # fmt: skip
-    try:
-        url = f"http://127.0.0.1:{port}"
-        with httpx.Client(base_url=url, timeout=60) as http:
-            for _ in range(100):
-                try:
-                    if http.get("/healthz").status_code == 200:
-                        break
-                except httpx.TransportError:
-                    time.sleep(0.1)
-            print(f"\nPOST /v1/rigid-body over HTTP to uvicorn ({url})")
-            for steps, every, to in CASES:
-                b = body(steps, every, to)
-                size = len(http.post("/v1/rigid-body", json=b).content)
-                ms = best(lambda: http.post("/v1/rigid-body", json=b))  # noqa: B023
-                print(f"  {steps:>7} {every:>5} {len(to)} {size / 1e6:6.2f} MB  {ms:7.1f} ms")
-    finally:
-        server.terminate()
-        server.wait(timeout=10)
+    with server(port), httpx.Client(base_url=f"http://127.0.0.1:{port}", timeout=60) as http:
+        print(f"\nPOST /v1/rigid-body over HTTP to uvicorn (127.0.0.1:{port})")
+        for steps, every, to in CASES:
+            b = body(steps, every, to)
+            size = len(http.post("/v1/rigid-body", json=b).content)
+            ms = best(lambda: http.post("/v1/rigid-body", json=b))  # noqa: B023
+            print(f"  {steps:>7} {every:>5} {len(to)} {size / 1e6:6.2f} MB  {ms:7.1f} ms")
 
 
 def main(argv: list[str] | None = None) -> None:
