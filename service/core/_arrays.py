@@ -71,6 +71,8 @@ def blockwise(*core_ndims: int) -> Callable[[F], F]:
             pairs = list(zip(arrays, cores, strict=True))
             batch = np.broadcast_shapes(*(a.shape[: a.ndim - len(c)] for a, c in pairs))
             size = math.prod(batch)
+            if size == 0:  # large inputs that broadcast to nothing (e.g. 1e4 rotations x 0 points)
+                return kernel(*args, **kwargs)
             flat = [np.broadcast_to(a, batch + c).reshape(size, *c) for a, c in pairs]
             outputs: list[Array] = []
             single = True

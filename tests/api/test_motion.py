@@ -609,3 +609,12 @@ def test_no_negative_zero_in_outputs(client: TestClient) -> None:
     assert not negative_zero.search(client.post("/v1/motion", json=body).text)
     body = {"inertia": [1, 2, 3], "omega": [-0.0, 0, -0.0], "dt": 0.1, "steps": 1, "to": ["cardan"]}
     assert not negative_zero.search(client.post("/v1/rigid-body", json=body).text)
+
+
+def test_many_frames_of_no_points(client: TestClient) -> None:
+    """Found by schema fuzzing: a long program over an empty point list was a 500."""
+    body = {"points": [], "steps": [{"rotation": {"type": "cardan", "angles": [0, 0, 0.1]},
+                                     "repeat": 9824}]}  # fmt: skip
+    out = post_ok(client, "/v1/trajectory", body)
+    assert len(out["frames"]) == 9825
+    assert out["frames"][-1] == []

@@ -76,6 +76,13 @@ def test_blocked_equals_small_batches(name: str) -> None:
         np.testing.assert_array_equal(g, e)
 
 
+def test_large_inputs_with_an_empty_batch() -> None:
+    """Found by schema fuzzing: 9,825 rotations applied to 0 points gave an IndexError."""
+    q = np.broadcast_to(Q[0], (N, 1, 4))
+    assert quaternion.apply(q, np.zeros((1, 0, 3))).shape == (N, 0, 3)
+    assert matrix.from_quaternion(np.zeros((0, 4)), vectors="row").shape == (0, 3, 3)
+
+
 def test_batches_of_several_axes_keep_their_shape() -> None:
     q = Q[: 2 * (N // 2)].reshape(2, N // 2, 4)
     R = matrix.from_quaternion(q, vectors="column")
