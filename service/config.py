@@ -98,9 +98,16 @@ class Settings(BaseSettings):
     max_rotations: int = Field(
         10_000, ge=1, description="Rotations per request (convert batch, compose)."
     )
-    max_points: int = Field(1_000_000, ge=1, description="Points per request (rotate).")
+    max_points: int = Field(
+        1_000_000,
+        ge=1,
+        description="Points per request (rotate, transform apply, slerp, trajectory).",
+    )
     max_frames: int = Field(
-        10_000, ge=2, description="Output frames per request (slerp, keyframes, trajectories)."
+        10_000,
+        ge=2,
+        description="Output frames per request (slerp, keyframes, trajectory, motion; after the "
+        "first frame for integrate and rigid body).",
     )
     max_frame_points: int = Field(
         1_000_000, ge=1, description="Frames x points per request (points carried per frame)."
@@ -126,7 +133,7 @@ class Settings(BaseSettings):
         30.0, gt=0, description="Seconds a client may take to send its whole request body (408)."
     )
     inline_max_bytes: int = Field(
-        256 * 1024,
+        32 * 1024,
         ge=0,
         description="Bodies up to this size are computed on the event loop; larger ones (and "
         "the long-running operations) in the thread pool, so they cannot stall other requests.",
@@ -144,6 +151,17 @@ class Settings(BaseSettings):
     )
     access_log: bool = Field(True, description="One JSON line per request on stdout.")
     metrics_enabled: bool = Field(True, description="Serve Prometheus metrics at /metrics.")
+
+    @property
+    def max_json_tokens(self) -> int:
+        """Commas, brackets and braces a JSON body may hold: enough for the largest request the
+        count limits allow (a point is 3 numbers in 1 array: 4 tokens; a rotation, transform,
+        key or frame at most 30), counted before parsing. Parsing builds Python objects, about
+        500 bytes per point, and the count limits are only known after it; without this bound
+        a 128 MiB body of 8-byte points would need ~6 GB before its 413."""
+        return (
+            4 * self.max_points + 30 * (self.max_rotations + self.max_keys + self.max_frames) + 1000
+        )
 
     @field_validator("api_keys", "cors_origins", mode="before")
     @classmethod

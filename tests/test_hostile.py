@@ -75,6 +75,41 @@ CASES: list[tuple[str, str, bytes, str | None, int, str]] = [
     ("huge-compose", "/v1/compose", json.dumps({"rotations": [ROT] * 10_001}).encode(), JSON,
      413, "limit-exceeded"),
     ("body-over-limit", "/v1/rotate", b"[" * 2_000_001, JSON, 413, "body-too-large"),
+    ("many-tiny-points", "/v1/rotate",
+     b'{"rotation": {"type": "cardan", "angles": [0, 0, 0]}, "points": ['
+     + b"[0,0,0]," * 240_000 + b"[0,0,0]]}", JSON, 413, "limit-exceeded"),
+    ("huge-frame-count", "/v1/slerp",
+     b'{"start": {"type": "cardan", "angles": [0, 0, 0]}, '
+     b'"end": {"type": "cardan", "angles": [0, 0, 1]}, "frames": 1000000000}', JSON, 413,
+     "limit-exceeded"),
+    ("huge-frame-rate", "/v1/keyframes",
+     b'{"keys": [{"time": 0, "rotation": {"type": "cardan", "angles": [0, 0, 0]}}, '
+     b'{"time": 1, "rotation": {"type": "cardan", "angles": [0, 0, 1]}}], "frame_rate": 1e300}',
+     JSON, 413, "limit-exceeded"),
+    ("huge-step-count", "/v1/rigid-body",
+     b'{"inertia": [1, 2, 3], "omega": [0, 0, 1], "dt": 0.01, "steps": 1000000000}', JSON, 413,
+     "limit-exceeded"),
+    ("negative-repeat", "/v1/trajectory",
+     b'{"points": [[1, 0, 0]], "steps": [{"rotation": {"type": "cardan", "angles": [0, 0, 1]}, '
+     b'"repeat": -1}]}', JSON, 422, "validation-error"),
+    ("overflowing-rotation-vector", "/v1/convert",
+     b'{"rotation": {"type": "rotation_vector", "vector": [1.7e308, 0, 1.7e308]}}', JSON, 422,
+     "non-finite"),
+    ("overflowing-angular-velocity", "/v1/integrate",
+     b'{"omega": [1.7e308, 1.7e308, 0], "dt": 1, "steps": 1}', JSON, 422, "non-finite"),
+    ("non-symmetric-inertia", "/v1/rigid-body",
+     b'{"inertia": [[1, 0.5, 0], [0, 2, 0], [0, 0, 3]], "omega": [0, 0, 1], "dt": 0.01, '
+     b'"steps": 1}', JSON, 422, "invalid-inertia"),
+    ("sheared-4x4", "/v1/transform/decompose",
+     b'{"matrix": [[1, 0.5, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]}', JSON, 422,
+     "shear"),
+    ("projective-4x4", "/v1/transform/apply",
+     b'{"transform": {"type": "matrix", "matrix": [[1, 0, 0, 0.1], [0, 1, 0, 0], [0, 0, 1, 0], '
+     b'[0, 0, 0, 1]]}, "points": [[1, 2, 3]]}', JSON, 422, "not-affine"),
+    ("damaged-npy-header", "/v1/rotate?request=%7B%22rotation%22%3A%7B%22type%22%3A%22cardan"
+     "%22%2C%22angles%22%3A%5B0%2C0%2C0%5D%7D%7D",
+     b"\x93NUMPY\x01\x00v\x00{'descr': '<f8', 'fortran_order': False, 'shape': (4, 3\n, }"
+     + b" " * 50 + b"\n" + bytes(96), "application/x-npy", 422, "invalid-array"),
     ("unknown-route", "/v1/../../etc/passwd", b"{}", JSON, 404, "not-found"),
 ]  # fmt: skip
 

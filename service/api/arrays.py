@@ -3,7 +3,7 @@
 Large point sets cost far more to write and parse as JSON text (about 20 bytes and a float
 parse per coordinate) than as 8 raw bytes. Operations that take and return points accept
 
-- ``Content-Type: application/x-npy``: a ``.npy`` file (format 1.0-3.0) of float64, shape (n, 3)
+- ``Content-Type: application/x-npy``: a ``.npy`` file (format 1.0 or 2.0) of float64, shape (n, 3)
   (either byte order; Fortran order is fine); no object arrays, never unpickled;
 - ``Content-Type: application/octet-stream``: n x 3 little-endian float64, row after row;
 
@@ -16,6 +16,7 @@ format when ``Accept`` asks for it (the JSON echo of the conventions then travel
 from __future__ import annotations
 
 import io
+import warnings
 
 import numpy as np
 from numpy.lib import format as npy_format
@@ -45,14 +46,17 @@ def decode(raw: bytes, media: str) -> Array:
         try:
             stream = io.BytesIO(raw)
             version = npy_format.read_magic(stream)
-            if version == (1, 0):
-                shape, fortran, dtype = npy_format.read_array_header_1_0(stream)
-            elif version == (2, 0):
-                shape, fortran, dtype = npy_format.read_array_header_2_0(stream)
-            else:  # 3.0 only differs for non-Latin-1 field names, never for float64
-                raise ValueError(f"unsupported .npy format version {version}")
-        except (ValueError, SyntaxError, TypeError, KeyError) as exc:
-            raise _invalid(f"not a .npy array: {exc}") from None
+            # A damaged header makes NumPy try its Python-2 fallback and warn; not our concern.
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                if version == (1, 0):
+                    shape, fortran, dtype = npy_format.read_array_header_1_0(stream)
+                elif version == (2, 0):
+                    shape, fortran, dtype = npy_format.read_array_header_2_0(stream)
+                else:  # 3.0 only differs for non-Latin-1 field names, never for float64
+                    raise ValueError(f"unsupported .npy format version {version}")
+        except Exception as exc:
+            raise _invalid(f"not a .npy array: {type(exc).__name__}: {exc}") from None
         if dtype.kind != "f" or dtype.itemsize != 8:
             raise _invalid(f"the array must be float64, not {dtype}")
         if len(shape) != 2 or shape[1] != 3:

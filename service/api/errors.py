@@ -43,7 +43,8 @@ PROBLEM_TYPES: dict[str, tuple[int, str, str]] = {
     "unsupported-media-type": (
         415,
         "Unsupported media type",
-        "Send the request body as application/json.",
+        "Send the request body as application/json (operations with points also take "
+        "application/x-npy or application/octet-stream); Accept-Post lists them.",
     ),
     "limit-exceeded": (
         413,
@@ -170,19 +171,23 @@ def _json_path(loc: Sequence[str | int], document: Any, root_tags: frozenset[str
 
 
 def from_validation_error(
-    exc: ValidationError, body: bytes, root_tags: frozenset[str] = frozenset()
+    exc: ValidationError,
+    body: bytes,
+    root_tags: frozenset[str] = frozenset(),
+    prefix: Loc = ("body",),
 ) -> ApiError:
-    """422 for schema violations (400 for JSON that does not parse), at JSON paths."""
+    """422 for schema violations (400 for JSON that does not parse), at JSON paths into
+    ``body`` (the request body, or the JSON of the parameter that ``prefix`` names)."""
     errors = exc.errors(include_url=False, include_input=False, include_context=False)
     if any(e["type"] == "json_invalid" for e in errors):
         msg = errors[0]["msg"]
-        return ApiError("malformed-json", msg, [item(("body",), msg, "json_invalid")])
+        return ApiError("malformed-json", msg, [item(prefix, msg, "json_invalid")])
     try:
         document = pydantic_core.from_json(body, allow_inf_nan=True)
     except ValueError:
         document = None
     listed = [
-        item(("body", *_json_path(e["loc"], document, root_tags)), e["msg"], e["type"])
+        item((*prefix, *_json_path(e["loc"], document, root_tags)), e["msg"], e["type"])
         for e in errors[:MAX_LISTED_ERRORS]
     ]
     first = listed[0]

@@ -22,8 +22,9 @@ from ..config import Settings
 from .errors import ApiError, item, problem_response
 from .observability import RequestContext
 
-#: Paths that are always served: probes must not fail because the service is busy or keyed.
-OPEN_PATHS = frozenset({"/healthz"})
+#: Paths served without an API key: the probe, and the documentation (a browser cannot send a
+#: header to load /docs; it reveals no data, and ROTATION_DOCS_ENABLED=false removes it).
+OPEN_PATHS = frozenset({"/healthz", "/docs", "/docs/oauth2-redirect", "/openapi.json"})
 #: Paths outside the concurrency limit (monitoring must keep working under overload).
 UNLIMITED_PATHS = frozenset({"/healthz", "/metrics"})
 
@@ -169,7 +170,7 @@ def install(app: FastAPI, settings: Settings) -> None:
             allow_origins=list(settings.cors_origins),
             allow_methods=["GET", "POST"],
             allow_headers=["Content-Type", "X-API-Key", "Authorization", "X-Request-ID"],
-            expose_headers=["X-Request-ID", "Retry-After"],
+            expose_headers=["X-Request-ID", "Retry-After", "X-Conventions"],
             max_age=600,
         )
     app.add_middleware(RequestContext, metrics=app.state.metrics)

@@ -40,6 +40,8 @@ from prometheus_client import (
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from ..config import Settings
+from .errors import ApiError, problem_response
+from .errors import logger as errors_log
 
 access_log = logging.getLogger("service.access")
 
@@ -128,12 +130,13 @@ class RequestContext:
         request_id = given if _REQUEST_ID.fullmatch(given) else uuid.uuid4().hex
         scope.setdefault("state", {})["request_id"] = request_id
         status = 500
+        started = False
         start = time.perf_counter()
 
         async def send_with_id(message: Message) -> None:
-            nonlocal status
+            nonlocal status, started
             if message["type"] == "http.response.start":
-                status = message["status"]
+                status, started = message["status"], True
                 headers = list(message.get("headers", []))
                 headers.append((b"x-request-id", request_id.encode()))
                 message = {**message, "headers": headers}
@@ -142,6 +145,16 @@ class RequestContext:
         self.metrics.in_flight.inc()
         try:
             await self.app(scope, receive, send_with_id)
+        except Exception:
+            # Answered here rather than by Starlette's outer error middleware, so that even a
+            # 500 carries its X-Request-ID and is counted and logged under its route.
+            if started:
+                raise
+            errors_log.exception(
+                "unhandled error on %s %s [%s]", scope["method"], scope["path"], request_id
+            )
+            problem = ApiError("internal-error", "The server failed to answer this request.")
+            await problem_response(problem, scope["path"])(scope, receive, send_with_id)
         finally:
             self.metrics.in_flight.dec()
             elapsed = time.perf_counter() - start

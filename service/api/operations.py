@@ -6,9 +6,10 @@ hop: measured on 2-core machines that serves 40-50 % more small requests than a 
 and it is safe because settings bound the work of every request (checked before the work starts).
 
 The exception, and where it is decided: a request whose body is larger than
-``ROTATION_INLINE_MAX_BYTES`` (default 256 KiB), or any request of an operation registered with
+``ROTATION_INLINE_MAX_BYTES`` (default 32 KiB), or any request of an operation registered with
 ``offload=True``, is parsed, computed and encoded in the thread pool (``run_in_threadpool``).
-Such work takes from tens of milliseconds to seconds (1,000,000 points as JSON; an integrator
+Such work takes from milliseconds to seconds (a 32 KiB convert batch of ~900 rotations in all
+forms takes ~25 ms; 1,000,000 points as JSON about a second; an integrator
 loop or up to 100,000 rendered frames for the offloaded /v1/trajectory, /v1/motion,
 /v1/integrate, /v1/rigid-body, /v1/slerp and /v1/keyframes), and inline it would stall every other
 request on the event loop meanwhile. The hop costs about 90 µs, nothing against such work. NumPy
@@ -29,6 +30,7 @@ Operations registered with ``binary=`` also take and give their points as binary
 
 from __future__ import annotations
 
+import json
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import partial
@@ -36,6 +38,7 @@ from typing import Any, TypeVar, get_args
 
 import numpy as np
 import orjson
+import pydantic_core
 from fastapi import APIRouter, Request
 from fastapi.responses import Response
 from pydantic import Tag, TypeAdapter, ValidationError
@@ -45,7 +48,7 @@ from starlette.types import Receive, Scope, Send
 
 from ..config import Settings
 from . import arrays
-from .errors import ApiError, from_validation_error, item
+from .errors import ApiError, from_validation_error, item, limit_exceeded
 
 Body = TypeVar("Body")
 Handler = Callable[[Any, Settings], dict[str, Any]]
@@ -114,12 +117,18 @@ def _is_json(media: str) -> bool:
     )
 
 
-def parse_json(body: bytes, adapter: TypeAdapter[Body], root_tags: frozenset[str]) -> Body:
+def parse_json(
+    body: bytes, adapter: TypeAdapter[Body], root_tags: frozenset[str], max_tokens: int
+) -> Body:
     """Validate a JSON body against ``adapter``; 400/422 problems located at JSON paths.
-    ``root_tags`` are the tags of the body's own union, if it is one (see errors._json_path)."""
+    ``root_tags`` are the tags of the body's own union, if it is one (see errors._json_path).
+    A body with more than ``max_tokens`` commas, brackets and braces is refused unparsed."""
     if not body.strip():
         msg = "the request body is empty; send a JSON object"
         raise ApiError("malformed-json", msg, [item(("body",), msg, "json_invalid")])
+    tokens = body.count(b",") + body.count(b"[") + body.count(b"{")  # C-speed scans
+    if tokens > max_tokens:
+        raise limit_exceeded(("body",), "JSON values and containers", tokens, max_tokens)
     try:
         return adapter.validate_json(body, strict=True)
     except ValidationError as exc:
@@ -145,20 +154,18 @@ QUERY_LOC = ("query", "request")
 def parse_fields(request: str, adapter: TypeAdapter[Body]) -> Body:
     """The ``request`` query parameter: a JSON object of every field but ``points``."""
     loc = QUERY_LOC
-    try:
-        fields = orjson.loads(request)
-    except orjson.JSONDecodeError as exc:
+    try:  # as tolerant as the body parser: NaN or 1e400 are then 422s located by the schema
+        fields = pydantic_core.from_json(request, allow_inf_nan=True)
+    except ValueError as exc:
         msg = f"the `request` query parameter is not JSON: {exc}"
         raise ApiError("malformed-json", msg, [item(loc, msg, "json_invalid")]) from None
     if not isinstance(fields, dict) or "points" in fields:
         msg = "`request` must be a JSON object without `points` (they are the binary body)"
         raise ApiError("validation-error", msg, [item(loc, msg, "model_type")])
-    try:
-        parsed = adapter.validate_json(orjson.dumps({**fields, "points": []}), strict=True)
+    try:  # re-encoded by the stdlib, which keeps NaN and Infinity for the schema to reject
+        parsed = adapter.validate_json(json.dumps({**fields, "points": []}), strict=True)
     except ValidationError as exc:
-        problem = from_validation_error(exc, request.encode())
-        # the JSON paths lead into the query parameter, not into the body
-        problem.errors = [{**e, "loc": [*loc, *e["loc"][1:]]} for e in problem.errors]
+        problem = from_validation_error(exc, request.encode(), prefix=loc)
         raise problem from None
     return parsed
 
@@ -174,9 +181,13 @@ def encode(payload: dict[str, Any]) -> bytes:
     """orjson bytes of a response payload; 422 if any number in it is not finite."""
     data = orjson.dumps(payload, default=_contiguous, option=orjson.OPT_SERIALIZE_NUMPY)
     if b"null" in data:
-        msg = "the result is not finite in float64 (overflow); use smaller inputs"
-        raise ApiError("non-finite-result", msg, [item(("body",), msg, "non_finite_result")])
+        raise non_finite_result()
     return data
+
+
+def non_finite_result() -> ApiError:
+    msg = "the result is not finite in float64 (overflow); use smaller inputs"
+    return ApiError("non-finite-result", msg, [item(("body",), msg, "non_finite_result")])
 
 
 class OperationRoute(Route):
@@ -217,7 +228,7 @@ def operation(
             if media in arrays.BINARY_TYPES:
                 body = parse_binary(raw, media, query, adapter)
             else:
-                body = parse_json(raw, adapter, root_tags)
+                body = parse_json(raw, adapter, root_tags, settings.max_json_tokens)
                 if query is not None:  # only used with binary bodies, but never wrong
                     parse_fields(query, adapter)
             # NumPy overflow is caught by the encoders; a warning per request would be noise.
@@ -227,8 +238,7 @@ def operation(
                 return encode(payload), JSON_MEDIA_TYPE, {}
             points = binary.result(payload)
             if not np.isfinite(points).all():
-                msg = "the result is not finite in float64 (overflow); use smaller inputs"
-                raise ApiError("non-finite-result", msg, [item(("body",), msg, "non_finite")])
+                raise non_finite_result()
             headers = {"X-Conventions": orjson.dumps(payload.get("conventions", {})).decode()}
             return arrays.encode(points, answer), answer, headers
 

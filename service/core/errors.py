@@ -113,6 +113,14 @@ class OutOfRangeError(RotationError):
     title = "Time outside the keys"
 
 
+class SplineDivergenceError(RotationError):
+    """The spline's fixed-point iteration for the angular rates at the keys did not settle: the
+    keys turn too much for their spacing (scipy's RotationSpline returns nonsense there)."""
+
+    code = "spline-diverged"
+    title = "Spline did not converge"
+
+
 class InvalidSequenceError(RotationError):
     """An Euler sequence is not three lowercase axes without repeats in a row, or the frame is
     unknown."""

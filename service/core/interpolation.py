@@ -16,9 +16,9 @@ exp(r) is the quaternion of the rotation vector r, (cos |r|/2; r/|r| sin |r|/2).
   turn at the slerp rate of their segment; same fixed-point iteration for the nonlinear
   continuity condition), after Stagg, "Smooth attitude interpolation" (scipy's reference).
 - ``cardan_lerp``: the keys' Cardan angles (as :func:`euler.quaternion_to_cardan` gives them,
-  each in (−π, π]) interpolated linearly. A comparison, not a method to use: equal steps in t give
-  unequal angles, and the path is not the shortest — the design document's point about why
-  quaternions are used for interpolation.
+  the outer ones in [−π, π)) interpolated linearly. A comparison, not a method to use: equal
+  steps in t give unequal angles, and the path is not the shortest — the design document's
+  point about why quaternions are used for interpolation.
 
 Shortest arc: between keys slerp, nlerp and the spline turn by at most π (q and −q are the same
 rotation, so a key followed by its own negative stays put). With ``shortest=False`` slerp and nlerp
@@ -46,6 +46,7 @@ from .errors import (
     NonFiniteError,
     OutOfRangeError,
     ShapeError,
+    SplineDivergenceError,
     ZeroNormError,
     first_index,
 )
@@ -57,6 +58,13 @@ Extrapolation = Literal["error", "clamp", "extrapolate"]
 #: angular-rate update is below TOLERANCE (1 + |rate|).
 SPLINE_ITERATIONS = 10
 SPLINE_TOLERANCE = 1e-9
+#: Unlike scipy, a spline whose solved angular rate at a key exceeds this many times the fastest
+#: segment's own (slerp) rate, or is not finite, is an error (SplineDivergenceError), not an
+#: answer: the fixed-point iteration has diverged. Measured on 3,000 random timelines of 3-7
+#: keys with turns up to π between keys: every sane spline stays below 1.31 times (even when
+#: the iteration has not fully settled after SPLINE_ITERATIONS), the 89 diverged ones reach
+#: 1.5 to 1e285 times.
+SPLINE_DIVERGED = 4.0
 
 # Below this angle the coefficient functions of the rotation-vector kinematics are evaluated by
 # their Taylor series (4 terms: exact to rounding there; the closed forms lose digits to
@@ -370,6 +378,13 @@ def _spline_coefficients(keys: Array, dt: Array) -> tuple[Array, Array, Array]:
             omega[1:-1] = new
             if done:
                 break
+        fastest = float(np.max(safe_norm(rates)))
+        if not np.all(safe_norm(omega) <= SPLINE_DIVERGED * fastest):  # also catches NaN
+            raise SplineDivergenceError(
+                "the spline's angular rates at the keys diverge: the keys turn too much for "
+                "their spacing; add keys in between or use method 'slerp'",
+                field="keys",
+            )
     H = h[:, None]
     C1 = omega[:-1] * H
     rdot_end = H * _mv(A, omega[1:])  # dr/du at the end of each segment

@@ -26,6 +26,7 @@ from numpy.typing import NDArray
 
 from . import axis_angle, matrix, quaternion
 from ._arrays import Array, as_array, safe_norm, unit
+from .errors import NonFiniteError
 
 Method = Literal["quaternion", "matrix"]
 Frame = quaternion.Frame
@@ -190,7 +191,15 @@ def integrate(rotation: Array, omega: Any, steps: Any, dt: float, frame: Frame) 
         Orientation at t = 0, dt, 2 dt, ...
     """
     w = as_array(omega, (3,), "omega").reshape(-1, 3)
-    return program(w * dt, steps, np.full(len(w), frame == "body"), start=rotation)
+    with np.errstate(over="ignore"):
+        turns = w * dt
+    if not (np.isfinite(turns).all() and np.isfinite(safe_norm(turns)).all()):
+        raise NonFiniteError(
+            "omega · dt overflows float64: one step would turn by more than 1e308 rad; use a "
+            "smaller dt or omega",
+            field="dt",
+        )
+    return program(turns, steps, np.full(len(w), frame == "body"), start=rotation)
 
 
 def drive(

@@ -37,7 +37,7 @@ from typing import Any
 import numpy as np
 
 from . import axis_angle, matrix, quaternion
-from ._arrays import Array, as_array
+from ._arrays import Array, as_array, safe_norm
 from .errors import InvalidInertiaError, NonFiniteError, RotationError, ShapeError
 from .motion import cumulative
 
@@ -148,7 +148,7 @@ def _spin(L: Array, moments: Array, dt: float, steps: int) -> tuple[Array, Array
     last = float(ca * _A_TIMES[-1] * dt)
     # |x|, |y| <= |L| throughout, so this bounds every sub-turn angle (math.cos(inf) would raise).
     largest = max(abs(k) for k in (last, *(k for stage in stages for k in stage)))
-    if not largest * float(np.linalg.norm(L)) < 1e300:
+    if not largest * float(safe_norm(L)) < 1e300:
         raise NonFiniteError(
             "the body would turn by more than 1e300 rad in one step; use a smaller dt",
             field="dt",

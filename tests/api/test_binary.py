@@ -207,3 +207,41 @@ def test_large_point_sets_through_every_path(client: TestClient, path: str) -> N
     r = client.post(path, json={**REQUESTS[path], "points": points.tolist()})
     assert r.status_code == 200, r.text[:300]
     np.testing.assert_allclose(np.array(r.json()["points"])[:1000], expected, rtol=0, atol=1e-12)
+
+
+def test_damaged_npy_headers_never_fail_the_server() -> None:
+    """A bounded, seeded mutation fuzz of .npy headers (the reviewer found a TokenError 500):
+    every damaged array decodes or is an ApiError, nothing else."""
+    from service.api.arrays import NPY as NPY_TYPE
+    from service.api.arrays import decode
+    from service.api.errors import ApiError
+
+    good = npy(POINTS[:4])
+    rng = np.random.default_rng(34)
+    alphabet = np.frombuffer(b"(),:'{}[] \n0123456789-.e<>f8TrueFalse\x00\xff", dtype=np.uint8)
+    statuses: set[int] = set()
+    for _ in range(3000):
+        raw = bytearray(good)
+        for position in rng.integers(0, 128, size=rng.integers(1, 4)):
+            raw[position] = int(rng.choice(alphabet))
+        try:
+            points = decode(bytes(raw), NPY_TYPE)
+        except ApiError as exc:
+            statuses.add(exc.status)
+        else:
+            assert points.shape[1:] == (3,) and points.dtype == np.float64
+    assert statuses == {422}
+
+
+def test_binary_slerp_without_points_answers_an_empty_array(client: TestClient) -> None:
+    r = client.post("/v1/slerp", json=REQUESTS["/v1/slerp"], headers={"accept": NPY})
+    assert r.status_code == 200, r.text
+    assert np.load(io.BytesIO(r.content)).shape == (4, 0, 3)
+
+
+def test_nan_in_the_request_parameter_is_a_located_422(client: TestClient) -> None:
+    r = send(client, "/v1/rotate", npy(POINTS),
+             request='{"rotation": {"type": "cardan", "angles": [0, NaN, 0]}}')  # fmt: skip
+    body = problem(r, 422, "validation-error")
+    assert body["errors"][0]["loc"] == ["query", "request", "rotation", "angles", 1]
+    assert "query.request.rotation" in body["detail"]

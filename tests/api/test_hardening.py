@@ -178,3 +178,25 @@ def test_metrics_count_requests_per_route_and_status() -> None:
 def test_metrics_can_be_switched_off() -> None:
     with TestClient(create_app(Settings(metrics_enabled=False))) as c:
         assert c.get("/metrics").status_code == 404
+
+
+def test_an_unexpected_error_is_a_bare_500_problem_with_its_request_id() -> None:
+    app = create_app(Settings(access_log=False))
+
+    @app.get("/boom")
+    async def boom() -> None:
+        raise RuntimeError("/secret/path/in/a/traceback")
+
+    with TestClient(app, raise_server_exceptions=False) as c:
+        r = c.get("/boom", headers={"x-request-id": "trace-500"})
+        text = c.get("/metrics").text
+    body = problem(r, 500, "internal-error")
+    assert r.headers["x-request-id"] == "trace-500"
+    assert "secret" not in r.text and "Traceback" not in r.text
+    assert body["detail"] == "The server failed to answer this request."
+    assert 'route="/boom",status="500"' in text
+
+
+def test_docs_need_no_key(keyed: TestClient) -> None:
+    assert keyed.get("/openapi.json").status_code == 200
+    assert keyed.get("/docs").status_code == 200

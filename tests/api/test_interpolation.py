@@ -281,7 +281,8 @@ def test_keyframe_limits(tiny_client: TestClient) -> None:
 def test_extreme_times_are_answered_never_500(client: TestClient, times: list[float]) -> None:
     keys = [{"time": t, "rotation": {"type": "cardan", "angles": [0, 0, 0.5 * i]}}
             for i, t in enumerate(times)]  # fmt: skip
-    expected = {"non-finite", "invalid-key-times", "out-of-range", "non-finite-result"}
+    expected = {"non-finite", "invalid-key-times", "out-of-range", "non-finite-result",
+                "spline-diverged"}  # fmt: skip
     for method in ("slerp", "spline", "nlerp", "cardan_lerp"):
         for extrapolation, samples in (("error", [times[0], times[-1]]),
                                        ("extrapolate", [-1e308, times[0], 1e308])):  # fmt: skip

@@ -618,3 +618,29 @@ def test_many_frames_of_no_points(client: TestClient) -> None:
     out = post_ok(client, "/v1/trajectory", body)
     assert len(out["frames"]) == 9825
     assert out["frames"][-1] == []
+
+
+def test_output_frames_are_bounded_before_the_work(tiny: TestClient) -> None:
+    # tiny: max_frames 25, max_steps 100
+    ok = {"omega": [0, 0, 1], "dt": 0.01, "steps": 100, "every": 4}  # 25 frames after the first
+    assert len(post_ok(tiny, "/v1/integrate", ok)["frames"]) == 26
+    for path, extra in (("/v1/integrate", {}), ("/v1/rigid-body", {"inertia": [1, 2, 3]})):
+        body = {**ok, **extra, "every": 3}
+        assert located(tiny.post(path, json=body), 413, "limit-exceeded") == ["body", "every"]
+
+
+def test_huge_angular_velocities_are_located(client: TestClient) -> None:
+    r = client.post("/v1/integrate", json={"omega": [1.7e308, 1.7e308, 0], "dt": 1, "steps": 1})
+    assert located(r, 422, "non-finite") == ["body", "dt"]
+    r = client.post("/v1/integrate", json={"omega": [1e308, 0, 0], "dt": 10, "steps": 1})
+    assert located(r, 422, "non-finite") == ["body", "dt"]
+    # |L| = 1e160 (its square overflows) with a finite energy and a tiny turn: a valid run
+    body = {
+        "inertia": [1e200, 2e200, 3e200],
+        "omega": [1e-40, 0, 0],
+        "dt": 1.0,
+        "steps": 3,
+        "to": ["quaternion"],
+    }
+    out = post_ok(client, "/v1/rigid-body", body)
+    assert len(out["frames"]) == 4

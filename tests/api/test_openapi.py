@@ -102,8 +102,9 @@ def test_refs_resolve(spec: dict[str, Any]) -> None:
     walk(spec)
 
 
-def test_response_schemas_have_no_nullable_fields(spec: dict[str, Any]) -> None:
-    text = str({k: v for k, v in spec["components"]["schemas"].items() if k.endswith("Out")})
+def test_no_schema_is_nullable(spec: dict[str, Any]) -> None:
+    """Responses never contain null, and requests never accept it: no schema may say null."""
+    text = str(spec["components"]["schemas"])
     assert "'null'" not in text and "None" not in text
 
 

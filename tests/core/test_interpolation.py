@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation, RotationSpline, Slerp
 
 from service.core import axis_angle, interpolation, quaternion
-from service.core.errors import KeyTimesError, OutOfRangeError, ZeroNormError
+from service.core.errors import KeyTimesError, OutOfRangeError, SplineDivergenceError, ZeroNormError
 
 from ..helpers import from_scipy, random_quaternions, rotation_distance
 from ..strategies import quaternions
@@ -226,7 +226,32 @@ def test_block_tridiagonal_solver(m: int) -> None:
 
 
 def test_large_spline_is_finite_and_exact_at_keys() -> None:
-    keys, times, samples = timeline(2000, 15)
+    # 2000 keys of a smooth motion (a slowly varying rotation vector), unevenly spaced
+    rng = np.random.default_rng(15)
+    times = np.cumsum(rng.uniform(0.05, 2.0, size=2000))
+    keys = axis_angle.rotvec_to_quaternion(
+        np.stack([np.sin(0.01 * times), np.cos(0.013 * times), 0.3 * np.sin(0.007 * times)], axis=1)
+    )
+    samples = np.concatenate([times, rng.uniform(times[0], times[-1], size=500)])
     q, omega = interpolation.sample(keys, times, samples, method="spline")
     assert np.all(np.isfinite(q)) and np.all(np.isfinite(omega))
     assert rotation_distance(q[:2000], keys).max() == 0
+    spline = RotationSpline(times, to_rot(keys))
+    assert rotation_distance(q, from_scipy(spline(samples))).max() <= SPLINE_TOLERANCE
+
+
+def test_diverging_spline_is_an_error_not_an_answer() -> None:
+    """Random keys (turns up to π between keys 0.05-2 apart): the rate iteration does not
+    settle (scipy's RotationSpline returns rates 7x the fastest segment's here)."""
+    keys, times, samples = timeline(2000, 15)
+    with pytest.raises(SplineDivergenceError):
+        interpolation.sample(keys, times, samples, method="spline")
+    # one of the reviewer's five-key examples
+    t = np.array([0, 1.689, 4.603, 4.688, 6.85])
+    five = random_quaternions(5, seed=3)
+    try:
+        _, omega = interpolation.sample(five, t, t, method="spline")
+    except SplineDivergenceError:
+        return
+    rates = np.linalg.norm(interpolation.relative_rotvec(five[:-1], five[1:]), axis=1) / np.diff(t)
+    assert np.linalg.norm(omega, axis=1).max() <= interpolation.SPLINE_DIVERGED * rates.max()

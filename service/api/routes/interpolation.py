@@ -82,7 +82,9 @@ def _sample(
     request=SlerpRequest,
     offload=True,  # up to max_frames frames x max_frame_points points: can take a second
     binary=Binary(
-        result=lambda payload: np.stack([frame["points"] for frame in payload["frames"]]),
+        result=lambda payload: np.stack(
+            [frame.get("points", np.empty((0, 3))) for frame in payload["frames"]]
+        ),
         example=binary_example(
             "/v1/slerp",
             '{"start": {"type": "cardan", "angles": [0, 0, 0]}, '

@@ -11,7 +11,7 @@ from ...config import Settings
 from ...core import axis_angle, handedness
 from ...core import motion as kinematics
 from ...core import rigid_body as dynamics
-from ...core._arrays import TINY
+from ...core._arrays import TINY, safe_norm
 from ...core.errors import RotationError
 from ..conventions import CONVENTIONS_DOC, Conventions, resolve
 from ..errors import located
@@ -242,10 +242,14 @@ def integrate(body: Any, settings: Settings) -> dict[str, Any]:
         omega, steps = [s.omega for s in body.segments], [s.steps for s in body.segments]
         loc = ("body", "segments")
     check_count(sum(steps), settings.max_steps, loc, "steps")
+    keep = _sampled(sum(steps), body.every)
+    check_count(len(keep) - 1, settings.max_frames, ("body", "every"), "frames after the first")
     conv = resolve(body)
     q0 = to_quaternion(body.rotation, ("body", "rotation"), conv, settings)
-    q = kinematics.integrate(q0, _omega_in(omega, conv), steps, body.dt, body.frame)
-    keep = _sampled(len(q) - 1, body.every)
+    try:
+        q = kinematics.integrate(q0, _omega_in(omega, conv), steps, body.dt, body.frame)
+    except RotationError as exc:
+        raise _placed(exc, ("dt",)) from None
     frames = [
         {"t": t, "rotation": r}
         for t, r in zip((keep * body.dt).tolist(), render(q[keep], conv, body.to), strict=True)
@@ -298,6 +302,8 @@ def integrate(body: Any, settings: Settings) -> dict[str, Any]:
 )
 def rigid_body(body: RigidBodyRequest, settings: Settings) -> dict[str, Any]:
     check_count(body.steps, settings.max_steps, ("body", "steps"), "steps")
+    keep = _sampled(body.steps, body.every)
+    check_count(len(keep) - 1, settings.max_frames, ("body", "every"), "frames after the first")
     conv = resolve(body)
     q0 = to_quaternion(body.rotation, ("body", "rotation"), conv, settings)
     inertia = np.asarray(body.inertia, dtype=np.float64)
@@ -312,11 +318,9 @@ def rigid_body(body: RigidBodyRequest, settings: Settings) -> dict[str, Any]:
         raise _placed(exc, ("inertia", "omega", "dt")) from None
     L, E = result.momentum, result.energy
     drift = {
-        "angular_momentum": float(np.max(np.linalg.norm(L - L[0], axis=1)))
-        / max(float(np.linalg.norm(L[0])), TINY),
+        "angular_momentum": float(np.max(safe_norm(L - L[0]))) / max(float(safe_norm(L[0])), TINY),
         "energy": float(np.max(np.abs(E - E[0]))) / max(float(E[0]), TINY),
     }
-    keep = _sampled(body.steps, body.every)
     frames = [
         {
             "t": t,

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Any, Literal
+from typing import Annotated, Literal
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema
+from pydantic import BaseModel, ConfigDict, Field
 
 from .common import (
+    WHOLE,
     CompositionFrame,
     ConventionsOut,
     FiniteFloat,
@@ -31,16 +32,7 @@ METHODS_DOC = (
 )
 
 
-def _whole(value: Any) -> Any:
-    """4.0 -> 4: JSON Schema counts a number with no fractional part as an integer."""
-    return int(value) if isinstance(value, float) and value.is_integer() else value
-
-
-# A frame count: a JSON integer, or a number with no fractional part such as 4.0; other
-# floats, strings and booleans are still rejected (by strict int validation).
-FrameCount = Annotated[
-    int, BeforeValidator(_whole), Field(ge=2), WithJsonSchema({"type": "integer", "minimum": 2})
-]
+FrameCount = Annotated[int, Field(ge=2), WHOLE]
 
 EXTRAPOLATION_DOC = (
     "For times outside the keys: 'error' (default) rejects them; 'clamp' holds the end key; "
