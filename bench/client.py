@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import asyncio
 import os
-import signal
 import socket
 import subprocess
 import sys
@@ -21,6 +20,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import httpx
+
+from tests.servers import stop_group
 
 
 @dataclass(frozen=True)
@@ -166,7 +167,8 @@ def server(
     cmd = [sys.executable, "-m", "uvicorn", app, "--factory", "--host", "127.0.0.1",
            "--port", str(port), "--workers", str(workers), "--log-level", "warning",
            "--no-access-log"]  # fmt: skip
-    proc = subprocess.Popen(cmd, env=env, cwd=Path(__file__).resolve().parents[1])
+    proc = subprocess.Popen(cmd, env=env, cwd=Path(__file__).resolve().parents[1],
+                            start_new_session=True)  # fmt: skip
     try:
         deadline = time.monotonic() + 30
         while True:
@@ -179,9 +181,4 @@ def server(
                 time.sleep(0.1)
         yield proc
     finally:
-        proc.send_signal(signal.SIGTERM)
-        try:
-            proc.wait(15)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
+        stop_group(proc)

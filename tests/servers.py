@@ -54,9 +54,11 @@ def serve(
            "ROTATION_PORT": str(port), "ROTATION_LOG_LEVEL": "warning",
            "ROTATION_ACCESS_LOG": "false"}  # fmt: skip
     env.update({f"ROTATION_{k.upper()}": v for k, v in settings.items()})
+    # its own process group, so that workers it spawned can be stopped with it (below)
     process = subprocess.Popen(
-        [str(SCRIPT)], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE
-    )
+        [str(SCRIPT)], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+        start_new_session=True,
+    )  # fmt: skip
     server = Server(f"http://127.0.0.1:{port}", port, process)
     try:
         deadline = time.monotonic() + timeout
@@ -74,8 +76,25 @@ def serve(
             time.sleep(0.1)
         yield server
     finally:
-        if process.poll() is None:
-            process.kill()
-        process.wait(10)
+        stop_group(process)
         if process.stderr:
             process.stderr.close()
+
+
+def stop_group(process: subprocess.Popen[bytes]) -> None:
+    """SIGTERM the server's process group (supervisor and workers), SIGKILL what is left after
+    10 s: killing only the supervisor would leave spawned workers running, orphaned."""
+    for sig, wait in ((signal.SIGTERM, 10.0), (signal.SIGKILL, 5.0)):
+        try:
+            os.killpg(process.pid, sig)
+        except ProcessLookupError:
+            return  # the whole group is gone
+        deadline = time.monotonic() + wait
+        while time.monotonic() < deadline:
+            try:
+                os.killpg(process.pid, 0)
+            except ProcessLookupError:
+                process.wait(1)
+                return
+            process.poll()  # reap the supervisor so that only live processes remain
+            time.sleep(0.05)
