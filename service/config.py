@@ -133,7 +133,7 @@ class Settings(BaseSettings):
         30.0, gt=0, description="Seconds a client may take to send its whole request body (408)."
     )
     inline_max_bytes: int = Field(
-        32 * 1024,
+        256 * 1024,
         ge=0,
         description="Bodies up to this size are computed on the event loop; larger ones (and "
         "the long-running operations) in the thread pool, so they cannot stall other requests.",

@@ -6,13 +6,16 @@ hop: measured on 2-core machines that serves 40-50 % more small requests than a 
 and it is safe because settings bound the work of every request (checked before the work starts).
 
 The exception, and where it is decided: a request whose body is larger than
-``ROTATION_INLINE_MAX_BYTES`` (default 32 KiB), or any request of an operation registered with
-``offload=True``, is parsed, computed and encoded in the thread pool (``run_in_threadpool``).
-Such work takes from milliseconds to seconds (a 32 KiB convert batch of ~900 rotations in all
-forms takes ~25 ms; 1,000,000 points as JSON about a second; an integrator
+``ROTATION_INLINE_MAX_BYTES`` (default 256 KiB; an operation may set a lower bound of its own,
+as /v1/convert does, where every rotation costs ~20 µs to render in all forms), or any request
+of an operation registered with ``offload=True``, is parsed, computed and encoded in the thread
+pool (``run_in_threadpool``). Such work takes from ten milliseconds to seconds (a 256 KiB body
+is ~4,000 points or ~7,000 rotations; 1,000,000 points as JSON about a second; an integrator
 loop or up to 100,000 rendered frames for the offloaded /v1/trajectory, /v1/motion,
 /v1/integrate, /v1/rigid-body, /v1/slerp and /v1/keyframes), and inline it would stall every other
-request on the event loop meanwhile. The hop costs about 90 µs, nothing against such work. NumPy
+request on the event loop meanwhile. The hop itself costs ~0.1 ms, but measured end to end a
+60 KB rotate took 3.3 ms offloaded against 2.1 ms inline (GIL hand-offs while the worker thread
+parses), hence a threshold well above small requests. NumPy
 releases the GIL in its large loops; the parsers and pure-Python loops do not, but the event loop
 still gets the GIL every few milliseconds, so small requests keep being served.
 
@@ -211,11 +214,12 @@ def operation(
     errors: tuple[int, ...] = JSON_ERRORS,
     offload: bool = False,
     binary: Binary | None = None,
+    inline_max_bytes: int | None = None,
 ) -> Callable[[Handler], Handler]:
     """Register ``handler(body, settings) -> payload`` as ``POST path`` (see the module doc).
 
-    ``offload=True`` always runs the work in the thread pool; ``binary`` lets the points travel
-    as binary arrays.
+    ``offload=True`` always runs the work in the thread pool; ``inline_max_bytes`` lowers the
+    body size above which it does; ``binary`` lets the points travel as binary arrays.
     """
     adapter: TypeAdapter[Any] = TypeAdapter(request)
     root_tags = union_tags(request)
@@ -257,7 +261,8 @@ def operation(
             answer = arrays.negotiate(http.headers.get("accept", "")) if binary else None
             query = http.query_params.get("request") if binary else None
             work = partial(respond, raw, media, query, answer, settings)
-            if offload or len(raw) > settings.inline_max_bytes:
+            limit = min(settings.inline_max_bytes, inline_max_bytes or settings.inline_max_bytes)
+            if offload or len(raw) > limit:
                 data, media_out, headers = await run_in_threadpool(work)
             else:
                 data, media_out, headers = work()

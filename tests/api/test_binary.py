@@ -245,3 +245,27 @@ def test_nan_in_the_request_parameter_is_a_located_422(client: TestClient) -> No
     body = problem(r, 422, "validation-error")
     assert body["errors"][0]["loc"] == ["query", "request", "rotation", "angles", 1]
     assert "query.request.rotation" in body["detail"]
+
+
+def test_convert_offloads_smaller_bodies_than_the_rest(monkeypatch: pytest.MonkeyPatch) -> None:
+    """/v1/convert sets its own, lower threshold (16 KiB); the answer is the same either way."""
+    from service.api import operations
+
+    calls: list[str] = []
+    real = operations.run_in_threadpool  # type: ignore[attr-defined]
+
+    async def counting(func: Any, *args: Any) -> Any:
+        calls.append(func.func.__qualname__)
+        return await real(func, *args)
+
+    monkeypatch.setattr(operations, "run_in_threadpool", counting)
+    rotations = [{"type": "rotation_vector", "vector": [0.001 * i, 0.2, -0.1]} for i in range(600)]
+    big = {"rotations": rotations, "to": ["quaternion"]}
+    small = {"rotations": rotations[:100], "to": ["quaternion"]}
+    assert len(json.dumps(small)) < 16 * 1024 < len(json.dumps(big)) < 256 * 1024
+    with TestClient(create_app(Settings(access_log=False))) as c:
+        answers = [c.post("/v1/convert", json=b).json() for b in (big, small)]
+        points = {**REQUESTS["/v1/rotate"], "points": POINTS.tolist()}  # ~3 KB: inline
+        assert c.post("/v1/rotate", json=points).status_code == 200
+    assert len(calls) == 1  # only the big convert batch
+    assert answers[1]["rotations"] == answers[0]["rotations"][:100]

@@ -40,6 +40,7 @@ router = APIRouter(prefix="/v1", tags=["rotations"])
     "/convert",
     request=ConvertBody,
     response=ConvertResponse | ConvertBatchResponse,
+    inline_max_bytes=16 * 1024,  # ~450 rotations, ~10 ms in all forms; larger batches offloaded
     summary="Convert rotations between representations",
     description="Convert one rotation (`rotation`) or a batch (`rotations`) into every form "
     "listed in `to` (default all: quaternion, matrix, cardan, euler, axis_angle, "
