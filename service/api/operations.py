@@ -5,19 +5,18 @@ endpoint it registers is ``async def``. A small request is computed inline, with
 hop: measured on 2-core machines that serves 40-50 % more small requests than a ``def`` endpoint,
 and it is safe because settings bound the work of every request (checked before the work starts).
 
-The exception, and where it is decided: a request whose body is larger than
-``ROTATION_INLINE_MAX_BYTES`` (default 256 KiB; an operation may set a lower bound of its own,
-as /v1/convert does, where every rotation costs ~20 µs to render in all forms), or any request
-of an operation registered with ``offload=True``, is parsed, computed and encoded in the thread
-pool (``run_in_threadpool``). Such work takes from ten milliseconds to seconds (a 256 KiB body
-is ~4,000 points or ~7,000 rotations; 1,000,000 points as JSON about a second; an integrator
-loop or up to 100,000 rendered frames for the offloaded /v1/trajectory, /v1/motion,
-/v1/integrate, /v1/rigid-body, /v1/slerp and /v1/keyframes), and inline it would stall every other
-request on the event loop meanwhile. The hop itself costs ~0.1 ms, but measured end to end a
-60 KB rotate took 3.3 ms offloaded against 2.1 ms inline (GIL hand-offs while the worker thread
-parses), hence a threshold well above small requests. NumPy
-releases the GIL in its large loops; the parsers and pure-Python loops do not, but the event loop
-still gets the GIL every few milliseconds, so small requests keep being served.
+The exception, and where it is decided: the work goes to the thread pool
+(``run_in_threadpool``) when the body is larger than ``ROTATION_INLINE_MAX_BYTES`` (default
+256 KiB, about 4,000 points or 7,000 rotations; /v1/convert sets 16 KiB for itself, since every
+rotation costs ~20 µs to render in all forms), or when the operation's ``offload`` rule says the
+parsed request asks for much work: a 100-byte request can ask for 100,000 frames (/v1/trajectory,
+/v1/motion, /v1/integrate, /v1/rigid-body, /v1/slerp, /v1/keyframes; each route states its rule).
+Such work takes from ten milliseconds to seconds, and inline it would stall every other request on
+the event loop meanwhile. The hop itself is cheap (~0.1 ms), but measured end to end a 60 KB
+rotate took 3.3 ms offloaded against 2.1 ms inline (GIL hand-offs while the worker thread
+parses), so small requests stay inline. NumPy releases the GIL in its large loops; the parsers
+and pure-Python loops do not, but the event loop still gets the GIL every few milliseconds, so
+small requests keep being served meanwhile.
 
 The JSON body is validated by pydantic's Rust parser straight from bytes (``validate_json``):
 about twice as fast as FastAPI's default ``json.loads`` + validation, precise about where an
@@ -36,7 +35,6 @@ from __future__ import annotations
 import json
 from collections.abc import Callable
 from dataclasses import dataclass
-from functools import partial
 from typing import Any, TypeVar, get_args
 
 import numpy as np
@@ -212,29 +210,33 @@ def operation(
     description: str,
     examples: dict[str, Any],
     errors: tuple[int, ...] = JSON_ERRORS,
-    offload: bool = False,
+    offload: bool | Callable[[Any], bool] = False,
     binary: Binary | None = None,
     inline_max_bytes: int | None = None,
 ) -> Callable[[Handler], Handler]:
     """Register ``handler(body, settings) -> payload`` as ``POST path`` (see the module doc).
 
-    ``offload=True`` always runs the work in the thread pool; ``inline_max_bytes`` lowers the
-    body size above which it does; ``binary`` lets the points travel as binary arrays.
+    ``offload`` runs the work in the thread pool: always (True), or when ``offload(body)`` says
+    the parsed request asks for much work (a small body can ask for 100,000 frames);
+    ``inline_max_bytes`` lowers the body size above which it always does; ``binary`` lets the
+    points travel as binary arrays.
     """
     adapter: TypeAdapter[Any] = TypeAdapter(request)
     root_tags = union_tags(request)
     accepted = (JSON_MEDIA_TYPE, *arrays.BINARY_TYPES) if binary else (JSON_MEDIA_TYPE,)
 
     def register(handler: Handler) -> Handler:
-        def respond(
-            raw: bytes, media: str, query: str | None, answer: str | None, settings: Settings
-        ) -> tuple[bytes, str, dict[str, str]]:
+        def parse(raw: bytes, media: str, query: str | None, settings: Settings) -> Any:
             if media in arrays.BINARY_TYPES:
-                body = parse_binary(raw, media, query, adapter)
-            else:
-                body = parse_json(raw, adapter, root_tags, settings.max_json_tokens)
-                if query is not None:  # only used with binary bodies, but never wrong
-                    parse_fields(query, adapter)
+                return parse_binary(raw, media, query, adapter)
+            body = parse_json(raw, adapter, root_tags, settings.max_json_tokens)
+            if query is not None:  # only used with binary bodies, but never wrong
+                parse_fields(query, adapter)
+            return body
+
+        def respond(
+            body: Any, answer: str | None, settings: Settings
+        ) -> tuple[bytes, str, dict[str, str]]:
             # NumPy overflow is caught by the encoders; a warning per request would be noise.
             with np.errstate(all="ignore"):
                 payload = handler(body, settings)
@@ -260,12 +262,21 @@ def operation(
             settings: Settings = http.app.state.settings
             answer = arrays.negotiate(http.headers.get("accept", "")) if binary else None
             query = http.query_params.get("request") if binary else None
-            work = partial(respond, raw, media, query, answer, settings)
             limit = min(settings.inline_max_bytes, inline_max_bytes or settings.inline_max_bytes)
-            if offload or len(raw) > limit:
+            if offload is True or len(raw) > limit:
+
+                def work() -> tuple[bytes, str, dict[str, str]]:
+                    return respond(parse(raw, media, query, settings), answer, settings)
+
                 data, media_out, headers = await run_in_threadpool(work)
             else:
-                data, media_out, headers = work()
+                body = parse(raw, media, query, settings)
+                if offload and offload(body):
+                    data, media_out, headers = await run_in_threadpool(
+                        respond, body, answer, settings
+                    )
+                else:
+                    data, media_out, headers = respond(body, answer, settings)
             return Response(data, media_type=media_out, headers=headers)
 
         endpoint.__name__ = handler.__name__

@@ -255,7 +255,7 @@ def test_convert_offloads_smaller_bodies_than_the_rest(monkeypatch: pytest.Monke
     real = operations.run_in_threadpool  # type: ignore[attr-defined]
 
     async def counting(func: Any, *args: Any) -> Any:
-        calls.append(func.func.__qualname__)
+        calls.append(getattr(func, "__qualname__", "work"))
         return await real(func, *args)
 
     monkeypatch.setattr(operations, "run_in_threadpool", counting)
@@ -268,4 +268,5 @@ def test_convert_offloads_smaller_bodies_than_the_rest(monkeypatch: pytest.Monke
         points = {**REQUESTS["/v1/rotate"], "points": POINTS.tolist()}  # ~3 KB: inline
         assert c.post("/v1/rotate", json=points).status_code == 200
     assert len(calls) == 1  # only the big convert batch
+    assert "rotations" in answers[0]
     assert answers[1]["rotations"] == answers[0]["rotations"][:100]

@@ -572,16 +572,17 @@ def test_rigid_body_bad_input(
     assert located(tiny.post("/v1/rigid-body", json=body), status, type_) == ["body", *loc]
 
 
-# --- operation(offload=True) ------------------------------------------------------------------
+# --- operation(offload=...) -------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("offload", [False, True])
-def test_offloaded_operations_run_in_the_thread_pool(offload: bool) -> None:
+@pytest.mark.parametrize("offload", [False, True, "when steps > 5"])
+def test_offloaded_operations_run_in_the_thread_pool(offload: bool | str) -> None:
     threads: list[threading.Thread] = []
     router = APIRouter()
+    rule = (lambda b: b.steps > 5) if isinstance(offload, str) else offload
 
     @operation(router, "/probe", request=Segment, response=Segment, summary="s", description="d",
-               examples={}, offload=offload)  # fmt: skip
+               examples={}, offload=rule)  # fmt: skip
     def probe(body: Segment, settings: Settings) -> dict[str, Any]:
         threads.append(threading.current_thread())
         if body.steps == 0:
@@ -595,8 +596,10 @@ def test_offloaded_operations_run_in_the_thread_pool(offload: bool) -> None:
     with TestClient(app) as c:
         assert c.post("/probe", json={"omega": [1, 2, 3], "steps": 2}).json()["steps"] == 2
         problem(c.post("/probe", json={"omega": [1, 2, 3], "steps": 0}), 422, "zero-norm")
+        assert c.post("/probe", json={"omega": [1, 2, 3], "steps": 9}).json()["steps"] == 9
         loop_thread = c.portal.call(threading.current_thread)  # type: ignore[union-attr]
-    assert all((t is not loop_thread) == offload for t in threads)
+    offloaded = [t is not loop_thread for t in threads]
+    assert offloaded == ([False, False, True] if isinstance(offload, str) else [bool(offload)] * 3)
 
 
 def test_no_negative_zero_in_outputs(client: TestClient) -> None:

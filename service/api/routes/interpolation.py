@@ -76,11 +76,16 @@ def _sample(
         raise located(exc, _loc(exc)) from None
 
 
+def _frames_asked(body: SlerpRequest) -> int:
+    return body.frames if "frames" in body.model_fields_set else len(body.times)
+
+
 @operation(
     router,
     "/slerp",
     request=SlerpRequest,
-    offload=True,  # up to max_frames frames x max_frame_points points: can take a second
+    # up to max_frames frames x max_frame_points points can take a second; a few frames, no
+    offload=lambda b: _frames_asked(b) > 500 or _frames_asked(b) * len(request_points(b)) > 100_000,
     binary=Binary(
         result=lambda payload: np.stack(
             [frame.get("points", np.empty((0, 3))) for frame in payload["frames"]]
@@ -175,7 +180,8 @@ def slerp(body: SlerpRequest, settings: Settings) -> dict[str, Any]:
     router,
     "/keyframes",
     request=KeyframesRequest,
-    offload=True,  # up to max_keys keys (a spline solve) and max_frames rendered frames
+    # up to max_keys keys (a spline solve) and max_frames rendered frames
+    offload=lambda b: len(b.keys) > 500 or len(b.times) > 500 or "frame_rate" in b.model_fields_set,
     response=KeyframesResponse,
     summary="Sample a keyframe timeline",
     description="Rotations through `keys` (at least two, strictly increasing `time`), sampled "

@@ -94,7 +94,8 @@ def _placed(exc: RotationError, fields: tuple[str, ...]) -> Exception:
             },
         },
     },
-    offload=True,  # 1,000,000 frame points at the limits: about 0.45 s to encode
+    # 1,000,000 frame points at the limits take about 0.45 s to encode
+    offload=lambda b: sum(s.repeat for s in b.steps) * max(1, len(b.points)) > 20_000,
 )
 def trajectory(body: TrajectoryRequest, settings: Settings) -> dict[str, Any]:
     conv = resolve(body)
@@ -158,7 +159,7 @@ def trajectory(body: TrajectoryRequest, settings: Settings) -> dict[str, Any]:
             },
         },
     },
-    offload=True,  # 10,000 frames of all forms: about 0.35 s to render
+    offload=lambda b: b.steps > 1000,  # 10,000 frames of all forms: about 0.35 s to render
 )
 def motion(body: MotionRequest, settings: Settings) -> dict[str, Any]:
     check_count(body.steps + 1, settings.max_frames, ("body", "steps"), "frames")
@@ -233,7 +234,8 @@ def _omega_in(omega: Any, conv: Conventions) -> np.ndarray:
             },
         },
     },
-    offload=True,  # 100,000 frames of all forms: about 3 s to render
+    # 100,000 frames of all forms: about 3 s to render
+    offload=lambda b: sum(s.steps for s in getattr(b, "segments", [b])) > 1000,
 )  # fmt: skip
 def integrate(body: Any, settings: Settings) -> dict[str, Any]:
     if isinstance(body, IntegrateRequest):
@@ -298,7 +300,8 @@ def integrate(body: Any, settings: Settings) -> dict[str, Any]:
             },
         },
     },
-    offload=True,  # a sequential time loop: 100,000 steps take ~0.35 s before rendering
+    # a sequential time loop: 100,000 steps take ~0.35 s before rendering
+    offload=lambda b: b.steps > 1000,
 )
 def rigid_body(body: RigidBodyRequest, settings: Settings) -> dict[str, Any]:
     check_count(body.steps, settings.max_steps, ("body", "steps"), "steps")
