@@ -163,6 +163,14 @@ class Settings(BaseSettings):
             4 * self.max_points + 30 * (self.max_rotations + self.max_keys + self.max_frames) + 1000
         )
 
+    @property
+    def max_json_members(self) -> int:
+        """Colons (object members) a JSON body may hold: a rotation, key, transform or step
+        has at most 12, counted with the rotation inside it. Every unknown key is a validation
+        error of its own, so without this bound a few MB of ``"a1": 0, "a2": 0, ...`` would
+        make 10⁵-10⁶ errors (seconds of CPU and hundreds of MB to report)."""
+        return 12 * (self.max_rotations + self.max_keys) + 1000
+
     @field_validator("api_keys", "cors_origins", mode="before")
     @classmethod
     def _split_commas(cls, value: object) -> object:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from fastapi import FastAPI
+from fastapi.routing import APIRoute
 
 from . import __version__
 from .api import errors, middleware, observability, openapi
@@ -22,6 +23,11 @@ opengl, scipy, ros). Quaternions are named (w, x, y, z), scalar first. Errors ar
 """
 
 
+def operation_id(route: APIRoute) -> str:
+    """OpenAPI operation ids are the route names (``convert``, ``rigid_body``, ...)."""
+    return route.name
+
+
 def create_app(settings: Settings | None = None) -> FastAPI:
     """Build the ASGI application for ``settings`` (default: from the environment)."""
     settings = settings or get_settings()
@@ -32,17 +38,20 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         docs_url="/docs" if settings.docs_enabled else None,
         openapi_url="/openapi.json" if settings.docs_enabled else None,
         redoc_url=None,
+        generate_unique_id_function=operation_id,
     )
     app.state.settings = settings
     app.state.metrics = observability.Metrics()
     observability.configure_logging(settings)
     errors.install(app)
     middleware.install(app, settings)
+    # Routes are matched in order, at a cost per route passed over: the probe first, then the
+    # operations, then what is rarely asked for.
     app.include_router(meta.router)
+    for family in (rotations, motion, transforms, interpolation):
+        app.include_router(family.router)
+    app.include_router(meta.problems)
     if settings.metrics_enabled:
         app.include_router(observability.router)
-    for family in (rotations, motion, transforms, interpolation):
-        # their routes are plain Starlette routes (see api.operations.OperationRoute)
-        app.router.routes.extend(family.router.routes)
     openapi.install(app)
     return app

@@ -63,3 +63,27 @@ def post_ok(client: Any, path: str, body: dict[str, Any]) -> dict[str, Any]:
     assert "null" not in r.text
     out: dict[str, Any] = r.json()
     return out
+
+
+# The z mirror between left- and right-handed coordinates, written from its definition
+# (docs/conventions.md, "Coordinate systems"), independently of the service's code.
+MIRROR_Z = np.diag([1.0, 1.0, -1.0])
+
+
+def mirror_points(p: Array) -> Array:
+    """(x, y, z) -> (x, y, -z)."""
+    out: Array = np.asarray(p) @ MIRROR_Z
+    return out
+
+
+def mirror_axial(v: Array) -> Array:
+    """An axial vector (rotation vector, angular velocity) under the mirror: -S v."""
+    out: Array = -mirror_points(v)
+    return out
+
+
+def mirror_quaternion(q: Array) -> Array:
+    """(w, x, y, z) -> (w, -x, -y, z): the vector part is axial."""
+    q = np.asarray(q)
+    out: Array = np.concatenate([q[..., :1], mirror_axial(q[..., 1:])], axis=-1)
+    return out

@@ -53,3 +53,27 @@ def test_core_sources_import_only_numpy_and_stdlib() -> None:
             else:
                 continue
             assert set(names) <= allowed, (path.name, names)
+
+
+def test_the_web_layer_uses_only_the_cores_public_surface() -> None:
+    """service.core declares __all__; service.api imports nothing else from it (no private
+    module, no name that is not exported)."""
+    import service.core as core
+
+    public = set(core.__all__)
+    assert all(hasattr(core, name) for name in public)
+    modules = {n for n in public if isinstance(getattr(core, n), type(core))}
+    for path in (ROOT / "service" / "api").rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if not isinstance(node, ast.ImportFrom) or not node.module:
+                continue
+            parts = node.module.split(".")
+            if "core" not in parts:
+                continue
+            below = parts[parts.index("core") + 1 :]
+            where = path.relative_to(ROOT)
+            if below:  # from ...core.<module> import x
+                assert below[0] in modules, (where, node.module)
+            else:  # from ...core import x
+                names = {a.name for a in node.names}
+                assert names <= public, (where, names - public)

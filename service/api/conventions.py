@@ -1,22 +1,65 @@
-"""Resolve a request's conventions (preset + explicit fields) in one place."""
+"""A request's conventions, applied in one place: request values -> the core's frame -> response.
+
+:func:`resolve` reads the request's conventions (preset + explicit fields) into a
+:class:`Conventions` object, and that object is the only place where they are applied:
+
+- *in*: request angles become radians, rotations become unit quaternions, and every value is
+  re-expressed in the response's coordinate system at once (points and translations as points,
+  angular velocities as axial vectors, inertia as a tensor, 4x4 matrices as transforms; see
+  :mod:`service.core.axes`). Matrices pass their ``vectors`` convention to the core, which makes
+  the row/column switch. So everything a handler computes is already in the output frame.
+- *out*: quaternions become the requested forms, angles the request's unit, matrices the
+  request's convention; every number leaves finite (else 422 ``non-finite-result``) and without
+  negative zeros.
+
+A handler then reads: parse -> ``conv = resolve(body)`` -> core call -> ``conv.*_out`` / render.
+"""
 
 from __future__ import annotations
 
+import math
+from collections import defaultdict
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from functools import lru_cache
+from typing import Any, cast
 
 import numpy as np
 
-from ..core._arrays import Array
+from ..config import Settings
+from ..core import (
+    TINY,
+    Array,
+    RotationError,
+    axes,
+    axis_angle,
+    euler,
+    matrix,
+    quaternion,
+    single,
+    transform,
+)
+from .errors import ApiError, Loc, domain_problem, item
 from .schemas.common import (
+    AxisAngleIn,
+    CardanIn,
     ConventionsIn,
+    ConventionsOut,
     EulerFrame,
+    EulerIn,
     EulerSequence,
     Handedness,
+    MatrixIn,
+    OutputForm,
     Preset,
+    QuaternionIn,
+    RotationIn,
+    RotationOut,
+    RotationVectorIn,
     Unit,
     Vectors,
 )
+from .schemas.transforms import MatrixTransformIn, SrtIn, TransformIn
 
 #: Appended to the description of every /v1 operation (the OpenAPI test requires it).
 CONVENTIONS_DOC = """
@@ -30,6 +73,40 @@ w >= 0. `cardan` is X, then Y, then Z about the fixed axes (v' = v Rx Ry Rz). Th
 echoes the resolved `conventions`.
 """
 
+# (vectors, handedness, euler sequence, euler frame) of each preset
+PRESETS: dict[Preset, tuple[Vectors, Handedness, EulerSequence, EulerFrame]] = {
+    "dxlib": ("row", "left", "xyz", "extrinsic"),  # the design document; MV1SetRotationXYZ
+    "directx": ("row", "left", "zxy", "extrinsic"),  # XMMatrixRotationRollPitchYaw: Z, X, Y
+    "opengl": ("column", "right", "xyz", "extrinsic"),
+    "scipy": ("column", "right", "xyz", "extrinsic"),  # Rotation.from_euler("xyz")
+    "ros": ("column", "right", "xyz", "extrinsic"),  # REP 103 roll-pitch-yaw, fixed axes
+}
+
+_DEG = math.pi / 180.0  # np.deg2rad's factor
+_RAD = 180.0 / math.pi  # np.rad2deg's factor
+
+
+def non_finite_result() -> ApiError:
+    msg = "the result is not finite in float64 (overflow); use smaller inputs"
+    return ApiError("non-finite-result", msg, [item(("body",), msg, "non_finite_result")])
+
+
+def clean(values: Array) -> Array:
+    """``values`` as they may leave: finite (else 422 non-finite-result) and with -0.0 turned
+    into 0.0 (``+ 0.0``; in place when the array is large, since it is ours)."""
+    if not np.isfinite(values).all():
+        raise non_finite_result()
+    if values.size > 4096 and values.flags.writeable and values.flags.owndata:
+        values += 0.0
+        return values
+    result: Array = values + 0.0
+    return result
+
+
+@lru_cache(maxsize=64)
+def _change(source: str, target: str) -> axes.ChangeOfBasis:
+    return axes.ChangeOfBasis.between(source, target)
+
 
 @dataclass(frozen=True)
 class Conventions:
@@ -40,22 +117,11 @@ class Conventions:
     unit: Unit
     euler_sequence: EulerSequence
     euler_frame: EulerFrame
+    #: from the input's to the output's coordinates; None when they are the same
+    basis: axes.ChangeOfBasis | None
 
-    @property
-    def mirrored(self) -> bool:
-        """Inputs and outputs are in different coordinate systems (z is mirrored between them)."""
-        return self.handedness != self.output_handedness
-
-    def angle_in(self, value: Any) -> Array:
-        """Request angles (in ``unit``) as radians."""
-        a = np.asarray(value, dtype=np.float64)
-        return np.deg2rad(a) if self.unit == "deg" else a
-
-    def angle_out(self, radians: Array) -> Array:
-        """Radians as response angles (in ``unit``)."""
-        return np.rad2deg(radians) if self.unit == "deg" else radians
-
-    def echo(self) -> dict[str, Any]:
+    def echo(self) -> ConventionsOut:
+        """The conventions as the response states them."""
         return {
             "preset": self.preset,
             "vectors": self.vectors,
@@ -65,15 +131,243 @@ class Conventions:
             "euler": {"sequence": self.euler_sequence, "frame": self.euler_frame},
         }
 
+    # --- in: request values -> the core's frame ---------------------------------------------
 
-# (vectors, handedness, euler sequence, euler frame) of each preset
-PRESETS: dict[Preset, tuple[Vectors, Handedness, EulerSequence, EulerFrame]] = {
-    "dxlib": ("row", "left", "xyz", "extrinsic"),  # the design document; MV1SetRotationXYZ
-    "directx": ("row", "left", "zxy", "extrinsic"),  # XMMatrixRotationRollPitchYaw: Z, X, Y
-    "opengl": ("column", "right", "xyz", "extrinsic"),
-    "scipy": ("column", "right", "xyz", "extrinsic"),  # Rotation.from_euler("xyz")
-    "ros": ("column", "right", "xyz", "extrinsic"),  # REP 103 roll-pitch-yaw, fixed axes
-}
+    def angles(self, value: Any) -> Array:
+        """Request angles (in ``unit``) as radians."""
+        a = np.asarray(value, dtype=np.float64)
+        return np.deg2rad(a) if self.unit == "deg" else a
+
+    def points(self, value: Any) -> Array:
+        """Points, positions, translations or directions (n, 3), in the output coordinates."""
+        p: Array = np.asarray(value, dtype=np.float64).reshape(-1, 3)
+        return self.basis.points(p) if self.basis else p
+
+    def axial(self, value: Any) -> Array:
+        """Angular velocities (..., 3) in radians per unit time, in the output coordinates."""
+        w = self.angles(value)
+        return self.basis.axial(w) if self.basis else w
+
+    def tensor(self, value: Any) -> Array:
+        """A 3x3 tensor (inertia) in the output coordinates; principal moments (3,) as given."""
+        a = np.asarray(value, dtype=np.float64)
+        return self.basis.matrix(a) if self.basis and a.shape == (3, 3) else a
+
+    def rotation(self, rotation: RotationIn, loc: Loc, settings: Settings) -> Array:
+        """The unit quaternion (4,) of one request rotation, in the output coordinates."""
+        q = self._single(rotation)
+        if q is None:  # matrices, and inputs the batched kernels must reject
+            one: Array = self.rotations([rotation], [loc], settings)[0]
+            return one
+        a = np.array(q)
+        return self.basis.quaternion(a) if self.basis else a
+
+    def _single(self, r: RotationIn) -> single.Quaternion | None:
+        """The scalar path (:mod:`service.core.single`) for one valid rotation, else None."""
+        scale = _DEG if self.unit == "deg" else 1.0
+        if isinstance(r, CardanIn):
+            return single.from_euler(_scaled(r.angles, scale), "xyz", "extrinsic")
+        if isinstance(r, EulerIn):
+            return single.from_euler(_scaled(r.angles, scale), r.sequence, r.frame)
+        if isinstance(r, QuaternionIn):
+            q = (r.w, r.x, r.y, r.z)
+            return cast(single.Quaternion, single.unit(q)) if _directed(q) else None
+        if isinstance(r, AxisAngleIn):
+            return single.from_axis_angle(r.axis, r.angle * scale) if _directed(r.axis) else None
+        if isinstance(r, RotationVectorIn):
+            v = _scaled(r.vector, scale)
+            return single.from_rotvec(v) if math.isfinite(single.norm(v)) else None
+        return None
+
+    def rotations(
+        self, rotations: Sequence[RotationIn], locs: Sequence[Loc], settings: Settings
+    ) -> Array:
+        """Unit quaternions (n, 4) of request rotations, in the output coordinates, converted
+        in one vectorised call per type. ``locs[i]`` is the JSON path of ``rotations[i]``: the
+        first invalid rotation in request order is reported there."""
+        groups: dict[tuple[Any, ...], list[int]] = defaultdict(list)
+        for i, rotation in enumerate(rotations):
+            groups[_group_key(rotation)].append(i)
+        q = np.empty((len(rotations), 4))
+        failures: list[tuple[int, RotationError]] = []
+        for key, members in groups.items():
+            try:
+                q[members] = self._group(key[0], [rotations[i] for i in members], settings)
+            except RotationError as exc:
+                failures.append((members[exc.index[0]] if exc.index else members[0], exc))
+        if failures:  # report the first bad rotation in request order, whatever its type
+            position, first = min(failures, key=lambda f: f[0])
+            field = () if first.field in (None, "quaternion") else (first.field,)
+            raise domain_problem(first, (*locs[position], *field))
+        return self.basis.quaternion(q) if self.basis else q
+
+    def _group(self, kind: type, items: list[Any], settings: Settings) -> Array:
+        """Quaternions of rotations that all have the same type (and Euler sequence/frame, or
+        orthonormalize flag)."""
+        if kind is CardanIn:
+            return euler.cardan_to_quaternion(self.angles([r.angles for r in items]))
+        if kind is EulerIn:
+            first = items[0]
+            angles = self.angles([r.angles for r in items])
+            return euler.to_quaternion(angles, first.sequence, first.frame)
+        if kind is AxisAngleIn:
+            angle = self.angles([r.angle for r in items])
+            return axis_angle.to_quaternion([r.axis for r in items], angle)
+        if kind is RotationVectorIn:
+            return axis_angle.rotvec_to_quaternion(self.angles([r.vector for r in items]))
+        if kind is QuaternionIn:
+            return quaternion.normalize([(r.w, r.x, r.y, r.z) for r in items])
+        if kind is MatrixIn:
+            M = matrix.check(
+                [r.matrix for r in items],
+                tolerance=settings.matrix_tolerance,
+                orthonormalize=items[0].orthonormalize,
+            )
+            return matrix.to_quaternion(M, vectors=self.vectors)
+        raise TypeError(f"unknown rotation type {kind}")  # pragma: no cover - schema forbids it
+
+    def transforms(
+        self, transforms: Sequence[TransformIn], locs: Sequence[Loc], settings: Settings
+    ) -> Array:
+        """Column-form 4x4 matrices (n, 4, 4) of request transforms, in the output coordinates;
+        every "srt" item in one vectorised call, every "matrix" item in another."""
+        out = np.empty((len(transforms), 4, 4))
+        parts = [i for i, t in enumerate(transforms) if isinstance(t, SrtIn)]
+        if parts:
+            srt = [cast(SrtIn, transforms[i]) for i in parts]
+            rotation_locs = [(*locs[i], "rotation") for i in parts]
+            q = self.rotations([t.rotation for t in srt], rotation_locs, settings)
+            translation = self.points([t.translation for t in srt])
+            scale = [t.scale for t in srt]
+            out[parts] = transform.from_parts(scale, q, translation, vectors="column")
+        given = [i for i, t in enumerate(transforms) if isinstance(t, MatrixTransformIn)]
+        if given:
+            M = [cast(MatrixTransformIn, transforms[i]).matrix for i in given]
+            try:
+                out[given] = self.matrix4(M, settings)
+            except RotationError as exc:
+                raise domain_problem(exc, (*locs[given[exc.index[0]]], "matrix")) from None
+        return out
+
+    def matrix4(self, M: Any, settings: Settings) -> Array:
+        """Affine 4x4 matrices written in ``vectors`` convention, checked, in column form and the
+        output coordinates."""
+        C = transform.check(M, vectors=self.vectors, tolerance=settings.matrix_tolerance)
+        return self.basis.transform(C) if self.basis else C
+
+    # --- out: core results -> response values ----------------------------------------------
+
+    def points_out(self, points: Array) -> Array:
+        """Points, positions, translations, matrices or other plain numbers, as they leave."""
+        return clean(points)
+
+    def angles_out(self, radians: Array) -> Array:
+        """Radians as response angles (in ``unit``)."""
+        return clean(np.rad2deg(radians) if self.unit == "deg" else radians)
+
+    def angle_out(self, radians: float) -> float:
+        return (radians * _RAD if self.unit == "deg" else radians) + 0.0
+
+    def matrix4_out(self, C: Array) -> list[list[float]]:
+        """Column-form 4x4 matrices in the response's ``vectors`` convention."""
+        rows: list[list[float]] = clean(matrix.from_column(C, self.vectors)).tolist()
+        return rows
+
+    def render(self, q: Array, forms: Sequence[OutputForm]) -> list[RotationOut]:
+        """The requested output forms of unit quaternions (n, 4), one dict per rotation."""
+        if len(q) == 1:
+            return [self.render_one(q[0], forms)]
+        q = quaternion.canonical(q) + 0.0
+        columns: dict[str, list[Any]] = {}
+        # Each intermediate is computed once: the Cardan angles are the Euler xyz extrinsic
+        # ones, and the rotation vector is the axis times the angle.
+        extracted: dict[tuple[str, str], tuple[list[Any], list[bool]]] = {}
+
+        def angles_of(sequence: EulerSequence, frame: EulerFrame) -> tuple[list[Any], list[bool]]:
+            if (sequence, frame) not in extracted:
+                angles, lock = euler.from_quaternion(q, sequence, frame)
+                extracted[sequence, frame] = self.angles_out(angles).tolist(), lock.tolist()
+            return extracted[sequence, frame]
+
+        if "quaternion" in forms:
+            columns["quaternion"] = [dict(zip("wxyz", row, strict=True)) for row in q.tolist()]
+        if "matrix" in forms:
+            columns["matrix"] = clean(matrix.from_quaternion(q, vectors=self.vectors)).tolist()
+        if "cardan" in forms:
+            columns["cardan"] = [
+                {"angles": a, "gimbal_lock": g}
+                for a, g in zip(*angles_of("xyz", "extrinsic"), strict=True)
+            ]
+        if "euler" in forms:
+            sequence, frame = self.euler_sequence, self.euler_frame
+            columns["euler"] = [
+                {"sequence": sequence, "frame": frame, "angles": a, "gimbal_lock": g}
+                for a, g in zip(*angles_of(sequence, frame), strict=True)
+            ]
+        if "axis_angle" in forms or "rotation_vector" in forms:
+            axis, angle = axis_angle.from_quaternion(q)
+            if "axis_angle" in forms:
+                columns["axis_angle"] = [
+                    {"axis": a, "angle": t}
+                    for a, t in zip(
+                        clean(axis).tolist(), self.angles_out(angle).tolist(), strict=True
+                    )
+                ]
+            if "rotation_vector" in forms:
+                columns["rotation_vector"] = self.angles_out(axis * angle[..., None]).tolist()
+        names = list(columns)
+        rows = zip(*columns.values(), strict=True)
+        return [cast(RotationOut, dict(zip(names, values, strict=True))) for values in rows]
+
+    def render_one(self, q: Array, forms: Sequence[OutputForm]) -> RotationOut:
+        """The requested output forms of one unit quaternion (4,), by the scalar path."""
+        qc = single.canonical(cast(single.Quaternion, tuple(q.tolist())))
+        w, x, y, z = qc
+        out: dict[str, Any] = {}
+        if "quaternion" in forms:
+            out["quaternion"] = {"w": w + 0.0, "x": x + 0.0, "y": y + 0.0, "z": z + 0.0}
+        if "matrix" in forms:
+            M = single.to_matrix(qc)
+            if self.vectors == "row":
+                M = cast(single.Matrix, tuple(zip(*M, strict=True)))
+            out["matrix"] = [[v + 0.0 for v in row] for row in M]
+        for form, sequence, frame in (
+            ("cardan", "xyz", "extrinsic"),
+            ("euler", self.euler_sequence, self.euler_frame),
+        ):
+            if form in forms:
+                angles, lock = single.to_euler(qc, sequence, frame)
+                value = {"angles": [self.angle_out(a) for a in angles], "gimbal_lock": lock}
+                out[form] = (
+                    {"sequence": sequence, "frame": frame, **value} if form == "euler" else value
+                )
+        if "axis_angle" in forms or "rotation_vector" in forms:
+            axis, angle = single.to_axis_angle(qc)
+            if "axis_angle" in forms:
+                out["axis_angle"] = {
+                    "axis": [c + 0.0 for c in axis],
+                    "angle": self.angle_out(angle),
+                }
+            if "rotation_vector" in forms:
+                out["rotation_vector"] = [self.angle_out(c * angle) for c in axis]
+        return cast(RotationOut, out)
+
+
+def _scaled(v: tuple[float, float, float], scale: float) -> tuple[float, float, float]:
+    return (v[0] * scale, v[1] * scale, v[2] * scale) if scale != 1.0 else v
+
+
+def _directed(v: tuple[float, ...]) -> bool:
+    """Not (numerically) zero: the batched kernels reject what this refuses."""
+    return max(abs(c) for c in v) >= TINY
+
+
+def _group_key(rotation: RotationIn) -> tuple[Any, ...]:
+    if isinstance(rotation, EulerIn):
+        return (EulerIn, rotation.sequence, rotation.frame)
+    if isinstance(rotation, MatrixIn):
+        return (MatrixIn, rotation.orthonormalize)
+    return (type(rotation),)
 
 
 def resolve(request: ConventionsIn) -> Conventions:
@@ -86,12 +380,17 @@ def resolve(request: ConventionsIn) -> Conventions:
         handedness = request.handedness
     if "euler" in given:
         sequence, frame = request.euler.sequence, request.euler.frame
+    output = request.output_handedness if "output_handedness" in given else handedness
+    basis = None
+    if output != handedness:
+        basis = _change(axes.HANDEDNESS_AXES[handedness], axes.HANDEDNESS_AXES[output])
     return Conventions(
         preset=request.preset,
         vectors=vectors,
         handedness=handedness,
-        output_handedness=request.output_handedness if "output_handedness" in given else handedness,
+        output_handedness=output,
         unit=request.unit,
         euler_sequence=sequence,
         euler_frame=frame,
+        basis=basis,
     )

@@ -3,14 +3,18 @@
 A problem has a stable ``type`` (``/problems/<code>``, documented at that path), ``title``,
 ``status``, ``detail``, ``instance`` (the request path) and ``errors``: a list of
 ``{loc, msg, type}`` whose ``loc`` is the path of the offending value: a JSON path starting at
-"body", or ["header", name] for a header.
+"body" (or ["query", "request", ...] for the JSON of that parameter), or ["header", name].
 No response carries a stack trace or a server path.
+
+Domain errors of the core (:class:`~service.core.RotationError`) name the core function's input
+(``field``) and the batch position (``index``); :func:`domain_problem` places them in the request.
 """
 
 from __future__ import annotations
 
 import logging
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from typing import Any
 
 import orjson
@@ -21,8 +25,7 @@ from fastapi.responses import Response
 from pydantic import ValidationError
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
-from .. import core  # noqa: F401 - defines every RotationError subclass before the loop below
-from ..core.errors import RotationError
+from ..core import RotationError, errors
 
 logger = logging.getLogger("service.errors")
 
@@ -30,6 +33,8 @@ Loc = tuple[str | int, ...]
 
 PROBLEM_MEDIA_TYPE = "application/problem+json"
 MAX_LISTED_ERRORS = 20
+#: Longest key or value echoed in a problem: an unknown key can be megabytes long.
+MAX_ECHOED = 64
 
 # code -> (status, title, description): the registry of problem types served at /problems/<code>
 PROBLEM_TYPES: dict[str, tuple[int, str, str]] = {
@@ -37,7 +42,8 @@ PROBLEM_TYPES: dict[str, tuple[int, str, str]] = {
         422,
         "Request does not match the schema",
         "A field is missing, unknown, of the wrong type, out of range, or a number is not a "
-        "finite float64 (NaN, Infinity, 1e400, booleans and numeric strings are rejected).",
+        "finite float64 (NaN, Infinity, 1e400, booleans and numeric strings are rejected). "
+        "Each list is checked up to its first invalid item.",
     ),
     "malformed-json": (400, "Malformed JSON", "The body is empty, truncated or not JSON."),
     "unsupported-media-type": (
@@ -95,12 +101,10 @@ PROBLEM_TYPES: dict[str, tuple[int, str, str]] = {
     "http-error": (400, "HTTP error", "The request could not be served as sent."),
     "internal-error": (500, "Internal error", "An unexpected server error; it has been logged."),
 }
-# Every domain error of the core is a 422 problem type (importing service.core defines them all).
-_domain: list[type[RotationError]] = [RotationError]
-while _domain:
-    _cls = _domain.pop()
-    PROBLEM_TYPES.setdefault(_cls.code, (422, _cls.title, (_cls.__doc__ or _cls.title).strip()))
-    _domain.extend(_cls.__subclasses__())
+# Every domain error of the core is a 422 problem type.
+for _cls in vars(errors).values():
+    if isinstance(_cls, type) and issubclass(_cls, RotationError):
+        PROBLEM_TYPES.setdefault(_cls.code, (422, _cls.title, (_cls.__doc__ or _cls.title).strip()))
 
 
 class ApiError(Exception):
@@ -123,13 +127,37 @@ class ApiError(Exception):
         self.headers = dict(headers or {})
 
 
-def located(error: RotationError, loc: Loc) -> ApiError:
+def item(loc: Loc, msg: str, type_: str) -> dict[str, Any]:
+    return {"loc": list(loc), "msg": msg, "type": type_}
+
+
+def domain_problem(error: RotationError, loc: Loc) -> ApiError:
     """A core domain error, placed at the JSON path ``loc`` of the request."""
     return ApiError(error.code, error.message, [item(loc, error.message, error.code)])
 
 
-def item(loc: Loc, msg: str, type_: str) -> dict[str, Any]:
-    return {"loc": list(loc), "msg": msg, "type": type_}
+#: Stands for a core error's batch index in a location given to :func:`sources`.
+INDEX = "{index}"
+
+
+@contextmanager
+def sources(**paths: Loc) -> Iterator[None]:
+    """Say where the inputs that core functions name came from, for the calls inside.
+
+    A :class:`RotationError` whose ``field`` is one of ``paths`` is answered at that JSON path
+    (with :data:`INDEX` replaced by the error's batch index); others go on to the route, which
+    places them at the body field of the same name (``OperationRoute.locate``).
+    """
+    try:
+        yield
+    except RotationError as exc:
+        path = paths.get(exc.field or "")
+        if path is None:
+            raise
+        loc: Loc = ()
+        for part in path:
+            loc += exc.index if part == INDEX else (part,)
+        raise domain_problem(exc, loc) from None
 
 
 def limit_exceeded(loc: Loc, what: str, count: int, limit: int) -> ApiError:
@@ -137,65 +165,126 @@ def limit_exceeded(loc: Loc, what: str, count: int, limit: int) -> ApiError:
     return ApiError("limit-exceeded", msg, [item(loc, msg, "limit_exceeded")])
 
 
-def _json_path(loc: Sequence[str | int], document: Any, root_tags: frozenset[str]) -> Loc:
-    """Turn a pydantic error location into a JSON path into ``document``.
+def check_count(count: int, limit: int, loc: Loc, what: str) -> None:
+    """413 before any work when a request holds more items than the settings allow."""
+    if count > limit:
+        raise limit_exceeded(loc, what, count, limit)
 
-    pydantic inserts the tag of a discriminated union into locations: ``rotation.quaternion.w``
-    for the ``w`` of a rotation tagged ``"quaternion"``, and ``single.rotation`` when the body
-    itself is such a union. A client wants the path of the value it sent (``rotation.w``). So a
-    leading segment in ``root_tags`` is dropped, and inside an object a segment equal to the
-    object's own ``type`` is its tag (at most one per object). A string segment where the
-    document has a list is the tag of a union of array shapes (e.g. ``moments`` or ``tensor``
-    for an inertia given as [I1, I2, I3] or as a 3x3 tensor).
+
+# --- validation errors --------------------------------------------------------------------------
+
+#: core-schema nodes that wrap one inner schema, and the key it is under
+_WRAPPERS = {
+    "default": "schema",
+    "nullable": "schema",
+    "model": "schema",
+    "function-after": "schema",
+    "function-before": "schema",
+    "function-wrap": "schema",
+    "json-or-python": "json_schema",
+    "lax-or-strict": "strict_schema",
+}
+
+
+def json_path(loc: Sequence[str | int], schema: Mapping[str, Any]) -> Loc:
+    """Turn a pydantic error location into a JSON path into the document that was validated.
+
+    pydantic puts the tag of a discriminated union into locations: ``rotation.quaternion.w``
+    for the ``w`` of a rotation tagged ``"quaternion"``, ``single.rotation`` when the body itself
+    is such a union, and ``inertia.moments.0`` for a union of array shapes. A client wants the
+    path of the value it sent (``rotation.w``), so the location is walked along the pydantic core
+    ``schema`` that produced it, and every segment that names a choice of a tagged union is
+    dropped. (The schema says exactly where tags occur; the document itself is never parsed a
+    second time, which for a 100 MB body would cost gigabytes.)
     """
-    if loc and loc[0] in root_tags:
-        loc = loc[1:]
+    definitions: dict[str, Any] = {}
+    node: Mapping[str, Any] | None = schema
     path: list[str | int] = []
-    node = document
-    tag_skipped = False
-    for part in loc:
-        if isinstance(node, dict) and isinstance(part, str):
-            if not tag_skipped and node.get("type") == part:
-                tag_skipped = True
-                continue
-            node = node.get(part)
-        elif isinstance(node, list) and isinstance(part, str):
+    for segment in loc:
+        while node is not None:  # unwrap to the node the segment steps into
+            kind = node.get("type")
+            if kind == "definitions":
+                definitions.update((d["ref"], d) for d in node["definitions"])
+                node = node["schema"]
+            elif kind == "definition-ref":
+                node = definitions.get(node["schema_ref"])
+            elif kind in _WRAPPERS:
+                node = node[_WRAPPERS[kind]]
+            else:
+                break
+        kind = node.get("type") if node is not None else None
+        if node is not None and node.get("ref"):
+            definitions.setdefault(node["ref"], node)
+        if kind == "tagged-union" and segment in node["choices"]:  # type: ignore[index]
+            node = node["choices"][segment]  # type: ignore[index]
             continue
-        elif isinstance(node, list) and isinstance(part, int) and 0 <= part < len(node):
-            node = node[part]
+        if kind == "union" and isinstance(segment, str):  # a choice's label, not a key
+            node = None
+            continue
+        path.append(segment)
+        if kind in ("model-fields", "typed-dict") and isinstance(segment, str):
+            field = node["fields"].get(segment)  # type: ignore[index]
+            node = field["schema"] if field else None
+        elif kind == "list" and isinstance(segment, int):
+            node = node["items_schema"]  # type: ignore[index]
+        elif kind == "tuple" and isinstance(segment, int):
+            items = node["items_schema"]  # type: ignore[index]
+            node = items[min(segment, len(items) - 1)] if items else None
         else:
             node = None
-        path.append(part)
-        tag_skipped = False
     return tuple(path)
 
 
+def _first_errors(exc: ValidationError) -> list[dict[str, Any]]:
+    """The first :data:`MAX_LISTED_ERRORS` errors of ``exc`` without materialising the rest.
+
+    Lists stop at their first bad item, but every unknown key of an object is an error of its
+    own: a body of a few MB can hold 10⁵ of them. ``exc.errors()`` would build a Python dict per
+    error (seconds of CPU and hundreds of MB); pydantic-core's JSON of the errors is written in
+    Rust, and only its beginning is parsed here.
+    """
+    options: dict[str, Any] = {"include_url": False, "include_context": False}
+    if exc.error_count() <= MAX_LISTED_ERRORS:
+        return exc.errors(include_input=False, **options)  # type: ignore[return-value]
+    text = exc.json(include_input=False, **options)
+    size = 1 << 16
+    while True:
+        listed = pydantic_core.from_json(text[:size], allow_partial=True)
+        complete = [e for e in listed if {"type", "loc", "msg"} <= e.keys()]
+        if len(complete) >= MAX_LISTED_ERRORS or size >= len(text):
+            return complete[:MAX_LISTED_ERRORS]
+        size *= 4
+
+
+def _echo(segment: str | int) -> str | int:
+    if isinstance(segment, str) and len(segment) > MAX_ECHOED:
+        return segment[:MAX_ECHOED] + f"… ({len(segment)} characters)"
+    return segment
+
+
 def from_validation_error(
-    exc: ValidationError,
-    body: bytes,
-    root_tags: frozenset[str] = frozenset(),
-    prefix: Loc = ("body",),
+    exc: ValidationError, schema: Mapping[str, Any], prefix: Loc = ("body",)
 ) -> ApiError:
-    """422 for schema violations (400 for JSON that does not parse), at JSON paths into
-    ``body`` (the request body, or the JSON of the parameter that ``prefix`` names)."""
-    errors = exc.errors(include_url=False, include_input=False, include_context=False)
+    """422 for schema violations (400 for JSON that does not parse), at JSON paths into the
+    document (the request body, or the JSON of the parameter that ``prefix`` names)."""
+    count = exc.error_count()
+    errors = _first_errors(exc)
     if any(e["type"] == "json_invalid" for e in errors):
         msg = errors[0]["msg"]
         return ApiError("malformed-json", msg, [item(prefix, msg, "json_invalid")])
-    try:
-        document = pydantic_core.from_json(body, allow_inf_nan=True)
-    except ValueError:
-        document = None
     listed = [
-        item((*prefix, *_json_path(e["loc"], document, root_tags)), e["msg"], e["type"])
-        for e in errors[:MAX_LISTED_ERRORS]
+        item((*prefix, *map(_echo, json_path(e["loc"], schema))), e["msg"], e["type"])
+        for e in errors
     ]
     first = listed[0]
     where = ".".join(map(str, first["loc"]))
-    detail = f"{len(errors)} invalid value(s); first at {where}: {first['msg']}"
-    if len(errors) > MAX_LISTED_ERRORS:
-        detail += f" (the first {MAX_LISTED_ERRORS} are listed)"
+    detail = f"{count} invalid value(s); first at {where}: {first['msg']}"
+    if count > len(listed):
+        detail += f" (the first {len(listed)} are listed)"
     return ApiError("validation-error", detail, listed)
+
+
+# --- answers --------------------------------------------------------------------------------------
 
 
 def problem_response(problem: ApiError, instance: str) -> Response:
@@ -217,18 +306,21 @@ def problem_response(problem: ApiError, instance: str) -> Response:
 
 
 def install(app: FastAPI) -> None:
-    """Register the handlers that turn every error into problem+json."""
+    """Register the handlers that turn every error into problem+json. (Unexpected exceptions
+    are answered by the outermost middleware, ``observability.RequestContext``, so that even a
+    500 carries its request id.)"""
 
     async def on_problem(request: Request, exc: Exception) -> Response:
         assert isinstance(exc, ApiError)
         return problem_response(exc, request.url.path)
 
     async def on_rotation_error(request: Request, exc: Exception) -> Response:
-        # A domain error that a route did not place: point at the whole body.
+        # A domain error that nothing placed (routes place theirs): point at the whole body.
         assert isinstance(exc, RotationError)
-        return problem_response(located(exc, ("body",)), request.url.path)
+        return problem_response(domain_problem(exc, ("body",)), request.url.path)
 
     async def on_request_validation(request: Request, exc: Exception) -> Response:
+        # FastAPI's own validation, for routes with parameters (GET /problems/{code})
         assert isinstance(exc, RequestValidationError)
         listed = [item(tuple(e["loc"]), e["msg"], e["type"]) for e in exc.errors()]
         detail = f"{len(listed)} invalid value(s)"
@@ -244,13 +336,7 @@ def install(app: FastAPI) -> None:
         )
         return problem_response(problem, request.url.path)
 
-    async def on_unexpected(request: Request, exc: Exception) -> Response:
-        logger.exception("unhandled error on %s %s", request.method, request.url.path)
-        problem = ApiError("internal-error", "The server failed to answer this request.")
-        return problem_response(problem, request.url.path)
-
     app.add_exception_handler(ApiError, on_problem)
     app.add_exception_handler(RotationError, on_rotation_error)
     app.add_exception_handler(RequestValidationError, on_request_validation)
     app.add_exception_handler(StarletteHTTPException, on_http_error)
-    app.add_exception_handler(Exception, on_unexpected)

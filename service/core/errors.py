@@ -129,6 +129,13 @@ class InvalidSequenceError(RotationError):
     title = "Invalid Euler sequence"
 
 
+class InvalidAxesError(RotationError):
+    """An axis system is not three letters from R/L, U/D and F/B with each pair used once."""
+
+    code = "invalid-axes"
+    title = "Invalid axis system"
+
+
 class InvalidInertiaError(RotationError):
     """The inertia is not a symmetric positive-definite tensor (or positive principal moments)."""
 

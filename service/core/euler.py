@@ -15,21 +15,20 @@ Library's ``MV1SetRotationXYZ`` and scipy's ``from_euler("xyz", ...)``.
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Any, Literal, get_args
 
 import numpy as np
 from numpy.typing import NDArray
 
-from ._arrays import Array, as_array, blockwise
+from ._arrays import Array, as_array, blockwise, components
 from .errors import InvalidSequenceError
-from .quaternion import turn
 
 Frame = Literal["extrinsic", "intrinsic"]
-
-SEQUENCES = (
+Sequence = Literal[
     "xyz", "xzy", "yxz", "yzx", "zxy", "zyx",  # Tait–Bryan
     "xyx", "xzx", "yxy", "yzy", "zxz", "zyz",  # proper Euler
-)  # fmt: skip
+]  # fmt: skip
+SEQUENCES: tuple[Sequence, ...] = get_args(Sequence)
 
 #: The middle angle counts as locked within this many radians of its singular values (±π/2 for
 #: Tait–Bryan, 0 and π for proper Euler); the same threshold as scipy.
@@ -52,6 +51,35 @@ def check_sequence(sequence: str, frame: str) -> tuple[int, int, int]:
         )
     i, j, k = (_AXIS[a] for a in sequence)
     return i, j, k
+
+
+def turn(q: Array, axis: int, angle: Array, *, after: bool) -> Array:
+    """q composed with the elementary rotation e = (cos a/2; sin a/2 along ``axis``): the
+    Hamilton product e q (``after=True``: e applied after q) or q e (``after=False``).
+
+    The same product as :func:`quaternion.multiply`, written out for a factor with two non-zero
+    components: Euler angles are three such factors, and this takes a third of the arithmetic.
+
+    Parameters
+    ----------
+    q : ndarray, shape (..., 4)
+    axis : {0, 1, 2}
+        x, y or z.
+    angle : ndarray, shape (...)
+        Radians.
+    """
+    c, s = np.cos(0.5 * angle), np.sin(0.5 * angle)
+    parts = components(q)
+    w, k = parts[0], parts[1 + axis]
+    # l1, l2 follow the axis cyclically (x: y, z; y: z, x; z: x, y), so ê_axis × ê_l1 = ê_l2
+    l1, l2 = 1 + (axis + 1) % 3, 1 + (axis + 2) % 3
+    sign = s if after else -s
+    out = np.empty(np.broadcast_shapes(parts.shape, (4, *np.shape(angle))))
+    out[0] = c * w - s * k
+    out[1 + axis] = c * k + s * w
+    out[l1] = c * parts[l1] - sign * parts[l2]
+    out[l2] = c * parts[l2] + sign * parts[l1]
+    return out.transpose((*range(1, out.ndim), 0))
 
 
 def to_quaternion(angles: Any, sequence: str, frame: Frame) -> Array:

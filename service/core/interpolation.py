@@ -51,7 +51,9 @@ from .errors import (
     first_index,
 )
 
-Method = Literal["slerp", "nlerp", "spline", "cardan_lerp"]
+#: The methods between two keys, and all methods (the spline needs its neighbours' keys).
+SlerpMethod = Literal["slerp", "nlerp", "cardan_lerp"]
+Method = Literal[SlerpMethod, "spline"]
 Extrapolation = Literal["error", "clamp", "extrapolate"]
 
 #: scipy's RotationSpline constants: at most this many fixed-point iterations, stopped once every

@@ -12,7 +12,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from . import matrix
+from . import single
 from ._arrays import (
     BLOCK,
     Array,
@@ -69,35 +69,6 @@ def multiply(p: Array, q: Array) -> Array:
     )
 
 
-def turn(q: Array, axis: int, angle: Array, *, after: bool) -> Array:
-    """q composed with the elementary rotation e = (cos a/2; sin a/2 along ``axis``): the
-    Hamilton product e q (``after=True``: e applied after q) or q e (``after=False``).
-
-    The same product as :func:`multiply`, written out for a factor with two non-zero
-    components: Euler angles are three such factors, and this takes a third of the arithmetic.
-
-    Parameters
-    ----------
-    q : ndarray, shape (..., 4)
-    axis : {0, 1, 2}
-        x, y or z.
-    angle : ndarray, shape (...)
-        Radians.
-    """
-    c, s = np.cos(0.5 * angle), np.sin(0.5 * angle)
-    parts = components(q)
-    w, k = parts[0], parts[1 + axis]
-    # l1, l2 follow the axis cyclically (x: y, z; y: z, x; z: x, y), so ê_axis × ê_l1 = ê_l2
-    l1, l2 = 1 + (axis + 1) % 3, 1 + (axis + 2) % 3
-    sign = s if after else -s
-    out = np.empty(np.broadcast_shapes(parts.shape, (4, *np.shape(angle))))
-    out[0] = c * w - s * k
-    out[1 + axis] = c * k + s * w
-    out[l1] = c * parts[l1] - sign * parts[l2]
-    out[l2] = c * parts[l2] + sign * parts[l1]
-    return out.transpose((*range(1, out.ndim), 0))
-
-
 def conjugate(q: Array) -> Array:
     """q̄ = (w; −x, −y, −z)."""
     result: Array = q * np.array([1.0, -1.0, -1.0, -1.0])
@@ -143,20 +114,22 @@ def apply(q: Array, points: Array) -> Array:
     Returns
     -------
     ndarray, shape (..., 3)
-        For one quaternion and many points, possibly Fortran-ordered.
     """
     if q.ndim == 1:
-        # One rotation for many points: v' = v R, a 3x3 product at memory bandwidth. For large
-        # batches einsum's BLAS path (it computes Rᵀ vᵀ, so the result is Fortran-ordered) runs
-        # ~1.4x faster than matmul on (n, 3) x (3, 3) (measured at 1e6 points: 4.3 against
-        # 5.8 ms); asking it for C order would copy and cost 4x. For small batches its
-        # planning costs ~20 µs, so matmul.
-        R = matrix.from_quaternion(q, vectors="row")
-        if np.size(points) > 4 * BLOCK:
-            big: Array = np.einsum("...i,ij->...j", points, R, optimize=True)
-            return big
-        result: Array = points @ R
-        return result
+        # One rotation for many points: v' = v R with the row matrix (built by the scalar path:
+        # the batched kernel costs ~20 µs of call overhead for one quaternion).
+        column = single.to_matrix((float(q[0]), float(q[1]), float(q[2]), float(q[3])))
+        R = np.array(column).T
+        if points.ndim != 2 or len(points) <= BLOCK:
+            result: Array = points @ R
+            return result
+        # Large batches in cache-sized blocks written straight into the result: the product
+        # then streams at memory speed (1e6 points: 1.9 ms, against 4.7 ms for one matmul and
+        # 2.8 ms for scipy's Cython loop, measured side by side).
+        out = np.empty(points.shape)
+        for start in range(0, len(points), 4 * BLOCK):
+            np.matmul(points[start : start + 4 * BLOCK], R, out=out[start : start + 4 * BLOCK])
+        return out
     return _sandwich(q, points)
 
 

@@ -37,7 +37,7 @@ from typing import Any
 import numpy as np
 
 from . import axis_angle, matrix, quaternion
-from ._arrays import Array, as_array, safe_norm
+from ._arrays import TINY, Array, as_array, safe_norm
 from .errors import InvalidInertiaError, NonFiniteError, RotationError, ShapeError
 from .motion import cumulative
 
@@ -67,6 +67,14 @@ class Motion:
     energy: Array  #: (n,) kinetic energy ½ ω·Iω
     moments: Array  #: (3,) principal moments
     axes: Array  #: (3, 3) principal axes as rows, in body components (a proper rotation)
+
+    def drift(self) -> tuple[float, float]:
+        """How well the conserved quantities were kept: max |L(t) − L(0)| / |L(0)| and
+        max |E(t) − E(0)| / E(0) over all frames (0 for a body at rest)."""
+        L, E = self.momentum, self.energy
+        momentum = float(np.max(safe_norm(L - L[0]))) / max(float(safe_norm(L[0])), TINY)
+        energy = float(np.max(np.abs(E - E[0]))) / max(float(E[0]), TINY)
+        return momentum, energy
 
 
 def principal(inertia: Any) -> tuple[Array, Array]:

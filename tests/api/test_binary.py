@@ -120,7 +120,7 @@ def test_the_request_parameter(client: TestClient) -> None:
             "malformed-json")  # fmt: skip
     body = problem(send(client, "/v1/rotate", npy(POINTS), request={"points": [], **REQUESTS[
         "/v1/rotate"]}), 422, "validation-error")  # fmt: skip
-    assert body["errors"][0]["loc"] == ["query", "request"]
+    assert body["errors"][0]["loc"] == ["query", "request", "points"]
     body = problem(send(client, "/v1/rotate", npy(POINTS), request={"rotation": {
         "type": "cardan", "angles": [0, 0]}}), 422, "validation-error")  # fmt: skip
     assert body["errors"][0]["loc"] == ["query", "request", "rotation", "angles", 2]
@@ -249,16 +249,16 @@ def test_nan_in_the_request_parameter_is_a_located_422(client: TestClient) -> No
 
 def test_convert_offloads_smaller_bodies_than_the_rest(monkeypatch: pytest.MonkeyPatch) -> None:
     """/v1/convert sets its own, lower threshold (16 KiB); the answer is the same either way."""
-    from service.api import operations
+    from service.api import routing
 
     calls: list[str] = []
-    real = operations.run_in_threadpool  # type: ignore[attr-defined]
+    real = routing.run_in_threadpool  # type: ignore[attr-defined]
 
     async def counting(func: Any, *args: Any) -> Any:
         calls.append(getattr(func, "__qualname__", "work"))
         return await real(func, *args)
 
-    monkeypatch.setattr(operations, "run_in_threadpool", counting)
+    monkeypatch.setattr(routing, "run_in_threadpool", counting)
     rotations = [{"type": "rotation_vector", "vector": [0.001 * i, 0.2, -0.1]} for i in range(600)]
     big = {"rotations": rotations, "to": ["quaternion"]}
     small = {"rotations": rotations[:100], "to": ["quaternion"]}
@@ -270,3 +270,36 @@ def test_convert_offloads_smaller_bodies_than_the_rest(monkeypatch: pytest.Monke
     assert len(calls) == 1  # only the big convert batch
     assert "rotations" in answers[0]
     assert answers[1]["rotations"] == answers[0]["rotations"][:100]
+
+
+@pytest.mark.parametrize("path", list(REQUESTS))
+@pytest.mark.parametrize("rows", [b"True", b"False"])
+def test_a_boolean_in_the_npy_shape_is_an_invalid_array(
+    client: TestClient, path: str, rows: bytes
+) -> None:
+    """literal_eval reads (True, 3) as a shape; it once reached NumPy's reshape (a 500)."""
+    header = b"{'descr': '<f8', 'fortran_order': False, 'shape': (" + rows + b", 3), }"
+    header = header.ljust(117) + b"\n"
+    data = b"\x93NUMPY\x01\x00" + len(header).to_bytes(2, "little") + header + bytes(24)
+    body = problem(send(client, path, data), 422, "invalid-array")
+    assert "shape" in body["detail"]
+
+
+def test_the_fast_npy_header_path_agrees_with_numpy(client: TestClient) -> None:
+    """The header numpy.save writes is parsed without NumPy's reader; any other valid header
+    (version 2.0, Fortran order, big-endian) goes through NumPy's, with the same answer."""
+    expected = send(client, "/v1/rotate", npy(POINTS), accept="application/json").json()
+    from numpy.lib import format as npy_format
+
+    for variant in (np.asfortranarray(POINTS), POINTS.astype(">f8")):
+        assert (
+            send(client, "/v1/rotate", npy(variant), accept="application/json").json() == expected
+        )
+    buffer = io.BytesIO()
+    npy_format.write_array(buffer, POINTS, version=(2, 0))
+    assert (
+        send(client, "/v1/rotate", buffer.getvalue(), accept="application/json").json() == expected
+    )
+    answer = send(client, "/v1/rotate", npy(POINTS))
+    assert answer.content[:128] == npy(np.zeros((50, 3)))[:128]  # numpy.save's own header
+    np.testing.assert_array_equal(np.load(io.BytesIO(answer.content)), expected["points"])

@@ -175,12 +175,21 @@ def test_problem_types_are_documented(client: TestClient) -> None:
     problem(client.get("/problems/no-such-thing"), 404, "not-found")
 
 
-def test_many_errors_are_capped(client: TestClient) -> None:
-    points = [["a", "b", "c"]] * 100
+def test_lists_are_checked_up_to_their_first_bad_item(client: TestClient) -> None:
+    points = [[1, 2, 3]] * 5 + [["a", "b", "c"]] * 100
     body = problem(client.post("/v1/rotate", json={"rotation": {"type": "cardan",
                    "angles": [0, 0, 0]}, "points": points}), 422, "validation-error")  # fmt: skip
-    assert len(body["errors"]) == 20
-    assert "300 invalid value(s)" in body["detail"]
+    assert [e["loc"] for e in body["errors"]] == [["body", "points", 5, i] for i in range(3)]
+    assert body["detail"].startswith("3 invalid value(s); first at body.points.5.0")
+
+
+def test_many_errors_are_capped(client: TestClient) -> None:
+    unknown = {f"extra{i}": 0 for i in range(100)}
+    request = {"rotation": {"type": "cardan", "angles": [0, 0, 0]}, "points": [], **unknown}
+    body = problem(client.post("/v1/rotate", json=request), 422, "validation-error")
+    assert [e["loc"] for e in body["errors"]] == [["body", f"extra{i}"] for i in range(20)]
+    assert "100 invalid value(s)" in body["detail"]
+    assert "(the first 20 are listed)" in body["detail"]
 
 
 def test_no_stack_traces_or_paths_in_errors(client: TestClient) -> None:
@@ -188,15 +197,56 @@ def test_no_stack_traces_or_paths_in_errors(client: TestClient) -> None:
         assert "Traceback" not in r.text and "/work" not in r.text and ".py" not in r.text
 
 
-def test_every_domain_error_is_a_documented_problem_type() -> None:
-    from service.api.errors import PROBLEM_TYPES
-    from service.core.errors import RotationError
+ROT = {"type": "cardan", "angles": [0, 0, 0]}
+# A request that triggers each domain error of the core, or None where the schema already
+# rules the input out (the core checks it for its own callers). Written out here, so that the
+# test does not walk the same class tree that the registry of problem types is built from.
+DOMAIN_ERRORS: dict[str, tuple[str, dict[str, Any]] | None] = {
+    "invalid-input": None,
+    "invalid-shape": None,
+    "invalid-sequence": None,
+    "invalid-axes": None,
+    "non-finite": ("/v1/convert", {"rotation": {"type": "rotation_vector",
+                                                "vector": [1.7e308, 0, 1.7e308]}}),
+    "zero-norm": ("/v1/convert", {"rotation": {"type": "axis_angle", "axis": [0, 0, 0],
+                                               "angle": 1}}),
+    "not-orthogonal": ("/v1/convert", {"rotation": {"type": "matrix", "matrix": [
+        [1, 0.1, 0], [0, 1, 0], [0, 0, 1]]}}),
+    "improper-rotation": ("/v1/convert", {"rotation": {"type": "matrix", "matrix": [
+        [1, 0, 0], [0, 1, 0], [0, 0, -1]]}}),
+    "singular-matrix": ("/v1/convert", {"rotation": {"type": "matrix", "matrix": [
+        [1, 0, 0], [0, 1, 0], [0, 0, 0]]}}),
+    "not-affine": ("/v1/transform/inverse", {"transform": {"type": "matrix", "matrix": [
+        [1, 0, 0, 1], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]}}),
+    "shear": ("/v1/transform/decompose", {"matrix": [[1, 0.5, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0],
+                                                     [0, 0, 0, 1]]}),
+    "reflection": ("/v1/transform/decompose", {"matrix": [[-1, 0, 0, 0], [0, 1, 0, 0],
+                                                          [0, 0, 1, 0], [0, 0, 0, 1]]}),
+    "invalid-key-times": ("/v1/keyframes", {"times": [0], "keys": [{"time": 1, "rotation": ROT},
+                                                                   {"time": 0, "rotation": ROT}]}),
+    "out-of-range": ("/v1/slerp", {"start": ROT, "end": ROT, "times": [2]}),
+    "spline-diverged": ("/v1/keyframes", {"method": "spline", "times": [0], "keys": [
+        {"time": t, "rotation": {"type": "rotation_vector", "vector": v}} for t, v in zip(
+            [0.0, 1.832, 3.291, 4.702, 4.759],
+            [[-0.57, 0.32, 0.53], [0.96, 0.57, -0.48], [-1.09, 2.25, 0.25], [-0.18, -0.12, -0.11],
+             [-0.13, 2.25, -0.6]], strict=True)]}),
+    "invalid-inertia": ("/v1/rigid-body", {"inertia": [[1, 0.5, 0], [0, 2, 0], [0, 0, 3]],
+                                           "omega": [0, 0, 1], "dt": 0.1, "steps": 1}),
+}  # fmt: skip
 
-    pending: list[type[RotationError]] = [RotationError]
-    while pending:
-        cls = pending.pop()
-        assert PROBLEM_TYPES[cls.code][0] == 422, cls
-        pending.extend(cls.__subclasses__())
+
+def test_every_domain_error_is_a_documented_problem_type(client: TestClient) -> None:
+    from service.core import errors as core_errors
+
+    codes = {c.code for c in vars(core_errors).values()
+             if isinstance(c, type) and issubclass(c, core_errors.RotationError)}  # fmt: skip
+    assert codes == set(DOMAIN_ERRORS), "a new domain error needs a row here"
+    for code, case in DOMAIN_ERRORS.items():
+        documented = client.get(f"/problems/{code}")
+        assert documented.status_code == 200, code
+        assert documented.json()["status"] == 422
+        if case is not None:
+            problem(client.post(case[0], json=case[1]), 422, code)
 
 
 def test_loc_is_a_path_into_the_body_even_with_confusing_keys(client: TestClient) -> None:
@@ -238,3 +288,12 @@ def test_head_healthz(client: TestClient) -> None:
     r = client.head("/healthz")
     assert r.status_code == 200
     assert r.content == b""
+
+
+def test_a_huge_unknown_key_is_not_echoed_whole(client: TestClient) -> None:
+    key = "k" * 2_000_000
+    r = client.post("/v1/convert", json={"rotation": {"type": "cardan", "angles": [0, 0, 0]},
+                                         key: 1})  # fmt: skip
+    body = problem(r, 422, "validation-error")
+    assert len(r.content) < 2_000
+    assert body["errors"][0]["loc"][1].startswith("k" * 64 + "… (2000000 characters)")

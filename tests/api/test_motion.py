@@ -2,27 +2,26 @@
 
 from __future__ import annotations
 
-import re
-import threading
 from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
 import pytest
-from fastapi import APIRouter, FastAPI
 from fastapi.testclient import TestClient
 from scipy.spatial.transform import Rotation
 
-from service.api import errors
-from service.api.operations import operation
-from service.api.schemas.motion import Segment
 from service.config import Settings
-from service.core import handedness
-from service.core.errors import ZeroNormError
 from service.main import create_app
 
 from ..core.test_document import expected_figure_1, radtomat
-from ..helpers import post_ok, problem, rotation_distance
+from ..helpers import (
+    mirror_axial,
+    mirror_points,
+    mirror_quaternion,
+    post_ok,
+    problem,
+    rotation_distance,
+)
 
 PI = np.pi
 TENTH = {"type": "axis_angle", "angle": PI / 10}
@@ -114,9 +113,7 @@ def test_trajectory_across_handedness_mirrors_points(client: TestClient) -> None
     right = post_ok(
         client, "/v1/trajectory", {**FIGURE_1, **CONVENTIONS, "points": [[1, 0.5, 0.25]]}
     )
-    np.testing.assert_allclose(
-        right["frames"], handedness.mirror_points(np.array(left["frames"])), atol=1e-15
-    )
+    np.testing.assert_allclose(right["frames"], mirror_points(np.array(left["frames"])), atol=1e-15)
     assert right["conventions"]["output_handedness"] == "right"
 
 
@@ -264,10 +261,10 @@ def test_motion_across_handedness(client: TestClient) -> None:
     S = np.diag([1.0, 1.0, -1.0, 1.0])
     for a, b in zip(left, right, strict=True):
         np.testing.assert_allclose(
-            b["position"], handedness.mirror_points(np.array(a["position"])), atol=1e-14
+            b["position"], mirror_points(np.array(a["position"])), atol=1e-14
         )
         np.testing.assert_allclose(b["matrix"], S @ np.array(a["matrix"]) @ S, atol=1e-14)
-        mirrored = handedness.mirror_quaternion(quats([a])[0])
+        mirrored = mirror_quaternion(quats([a])[0])
         assert rotation_distance(quats([b])[0], mirrored) < 1e-15
 
 
@@ -365,7 +362,7 @@ def test_integrate_angular_velocity_mirrors_as_an_axial_vector(client: TestClien
     }
     left = quats(post_ok(client, "/v1/integrate", body)["frames"])
     right = quats(post_ok(client, "/v1/integrate", {**body, **CONVENTIONS})["frames"])
-    assert rotation_distance(right, handedness.mirror_quaternion(left)).max() < 1e-15
+    assert rotation_distance(right, mirror_quaternion(left)).max() < 1e-15
     # ... which is the right-handed integration of the mirrored ω from the mirrored start
     native = {
         "handedness": "right",
@@ -509,12 +506,10 @@ def test_rigid_body_across_handedness(client: TestClient) -> None:
     left = post_ok(client, "/v1/rigid-body", body)
     right = post_ok(client, "/v1/rigid-body", {**body, **CONVENTIONS})
     a, b = left["frames"], right["frames"]
-    assert rotation_distance(quats(b), handedness.mirror_quaternion(quats(a))).max() < 1e-13
+    assert rotation_distance(quats(b), mirror_quaternion(quats(a))).max() < 1e-13
     for key in ("omega_body", "omega_world", "angular_momentum"):
         got = np.array([f[key] for f in b])
-        np.testing.assert_allclose(
-            got, handedness.mirror_axial(np.array([f[key] for f in a])), atol=1e-13
-        )
+        np.testing.assert_allclose(got, mirror_axial(np.array([f[key] for f in a])), atol=1e-13)
     np.testing.assert_allclose([f["energy"] for f in b], [f["energy"] for f in a], rtol=1e-14)
     np.testing.assert_allclose(right["principal_moments"], left["principal_moments"], rtol=1e-14)
 
@@ -570,48 +565,6 @@ def test_rigid_body_bad_input(
 ) -> None:
     body = {"inertia": [1, 2, 3], "omega": [0, 0, 1], "dt": 0.1, "steps": 3, **change}
     assert located(tiny.post("/v1/rigid-body", json=body), status, type_) == ["body", *loc]
-
-
-# --- operation(offload=...) -------------------------------------------------------------------
-
-
-@pytest.mark.parametrize("offload", [False, True, "when steps > 5"])
-def test_offloaded_operations_run_in_the_thread_pool(offload: bool | str) -> None:
-    threads: list[threading.Thread] = []
-    router = APIRouter()
-    rule = (lambda b: b.steps > 5) if isinstance(offload, str) else offload
-
-    @operation(router, "/probe", request=Segment, response=Segment, summary="s", description="d",
-               examples={}, offload=rule)  # fmt: skip
-    def probe(body: Segment, settings: Settings) -> dict[str, Any]:
-        threads.append(threading.current_thread())
-        if body.steps == 0:
-            raise ZeroNormError("nothing to do", field="steps")
-        return {"omega": body.omega, "steps": body.steps}
-
-    app = FastAPI()
-    app.state.settings = Settings()
-    errors.install(app)
-    app.include_router(router)
-    with TestClient(app) as c:
-        assert c.post("/probe", json={"omega": [1, 2, 3], "steps": 2}).json()["steps"] == 2
-        problem(c.post("/probe", json={"omega": [1, 2, 3], "steps": 0}), 422, "zero-norm")
-        assert c.post("/probe", json={"omega": [1, 2, 3], "steps": 9}).json()["steps"] == 9
-        loop_thread = c.portal.call(threading.current_thread)  # type: ignore[union-attr]
-    offloaded = [t is not loop_thread for t in threads]
-    assert offloaded == ([False, False, True] if isinstance(offload, str) else [bool(offload)] * 3)
-
-
-def test_no_negative_zero_in_outputs(client: TestClient) -> None:
-    negative_zero = re.compile(r"-0\.0(?![0-9])")
-    body = {"points": [[-0.0, -0.0, -0.0]], "steps": [{"rotation": {"type": "cardan",
-            "angles": [0, 0, 0]}, "repeat": 1}]}  # fmt: skip
-    assert not negative_zero.search(client.post("/v1/trajectory", json=body).text)
-    body = {"speed": -0.0, "position": [-0.0, 0, 0], "turn": {"type": "cardan",
-            "angles": [0, 0, 0]}, "steps": 1, "to": ["cardan"]}  # fmt: skip
-    assert not negative_zero.search(client.post("/v1/motion", json=body).text)
-    body = {"inertia": [1, 2, 3], "omega": [-0.0, 0, -0.0], "dt": 0.1, "steps": 1, "to": ["cardan"]}
-    assert not negative_zero.search(client.post("/v1/rigid-body", json=body).text)
 
 
 def test_many_frames_of_no_points(client: TestClient) -> None:

@@ -7,10 +7,10 @@ from typing import Any
 
 import jsonschema_rs
 import pytest
+from fastapi.routing import APIRoute, iter_route_contexts
 from fastapi.testclient import TestClient
 from pydantic import TypeAdapter
 
-from service.api.operations import DOCS
 from service.config import Settings
 from service.main import create_app
 
@@ -48,6 +48,11 @@ def test_every_operation_has_summary_and_description(spec: dict[str, Any]) -> No
 def test_every_json_operation_has_working_examples(
     client: TestClient, spec: dict[str, Any]
 ) -> None:
+    routes = {
+        c.original_route.name: c.original_route
+        for c in iter_route_contexts(client.app.routes)  # type: ignore[attr-defined]
+        if isinstance(c.original_route, APIRoute)
+    }
     seen = 0
     for path, method, op in operations(spec):
         if method != "post":
@@ -55,8 +60,8 @@ def test_every_json_operation_has_working_examples(
         content = op["requestBody"]["content"]["application/json"]
         assert content["schema"], path
         assert content["examples"], path
-        doc = DOCS[op["operationId"]]
-        response = TypeAdapter[Any](doc.response)
+        model: Any = routes[op["operationId"]].response_model
+        response: TypeAdapter[Any] = TypeAdapter(model)
         request_schema = schema_validator(spec, content["schema"])
         response_schema = schema_validator(
             spec, op["responses"]["200"]["content"]["application/json"]["schema"]

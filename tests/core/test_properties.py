@@ -1,4 +1,4 @@
-"""Property tests: round trips, orthonormality, unit norm, handedness, composition laws."""
+"""Property tests: round trips, orthonormality, unit norm, conventions, composition laws."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from service.core import axis_angle, euler, handedness, matrix, quaternion
+from service.core import axis_angle, euler, matrix, quaternion
 from service.core.errors import ZeroNormError
 
 from ..helpers import rotation_distance
@@ -24,11 +24,29 @@ def test_matrix_round_trip_and_orthonormality(q: np.ndarray, vectors: str) -> No
     assert rotation_distance(matrix.to_quaternion(R, vectors=vectors), q) < TOL  # type: ignore[arg-type]
 
 
-@given(quaternions())
-def test_row_matrix_is_transpose_of_column_matrix(q: np.ndarray) -> None:
-    np.testing.assert_array_equal(
-        matrix.from_quaternion(q, vectors="row"), matrix.from_quaternion(q, vectors="column").T
-    )
+def hamilton(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The Hamilton product, written out: (a₀b₀ − a·b; a₀b + b₀a + a × b)."""
+    vector = a[0] * b[1:] + b[0] * a[1:] + np.cross(a[1:], b[1:])
+    return np.concatenate([[a[0] * b[0] - a[1:] @ b[1:]], vector])
+
+
+@given(quaternions(), points())
+def test_row_and_column_matrices_rotate_as_their_conventions_say(
+    q: np.ndarray, p: np.ndarray
+) -> None:
+    """v' = v M for the row matrix and v' = M v for the column one, each checked against the
+    quaternion sandwich q v q̄ written out here (not the code's own transpose)."""
+    u = quaternion.normalize(q)
+    w, x, y, z = u
+    pure = [np.concatenate([[0.0], v]) for v in p.reshape(-1, 3)]
+    conjugate = np.array([w, -x, -y, -z])
+    expected = np.array([hamilton(hamilton(u, v), conjugate)[1:] for v in pure])
+    flat = p.reshape(-1, 3)
+    row = matrix.from_quaternion(u, vectors="row")
+    column = matrix.from_quaternion(u, vectors="column")
+    scale = 1 + np.abs(flat).max(initial=0)
+    np.testing.assert_allclose(flat @ row, expected, atol=1e-13 * scale)
+    np.testing.assert_allclose((column @ flat.T).T, expected, atol=1e-13 * scale)
 
 
 @given(quaternions(), sequences, frames)
@@ -72,48 +90,6 @@ def test_normalize_gives_unit_norm_or_rejects_zero(values: list[float]) -> None:
             quaternion.normalize(q)
     else:
         assert abs(np.linalg.norm(quaternion.normalize(q)) - 1) < 1e-15
-
-
-@given(quaternions(), points())
-def test_handedness_twice_is_identity(q: np.ndarray, p: np.ndarray) -> None:
-    np.testing.assert_array_equal(handedness.mirror_points(handedness.mirror_points(p)), p)
-    np.testing.assert_array_equal(handedness.mirror_quaternion(handedness.mirror_quaternion(q)), q)
-    R = matrix.from_quaternion(q, vectors="row")
-    np.testing.assert_array_equal(handedness.mirror_matrix(handedness.mirror_matrix(R)), R)
-    axis, angle = axis_angle.from_quaternion(q)
-    twice = handedness.mirror_axis_angle(*handedness.mirror_axis_angle(axis, angle))
-    np.testing.assert_array_equal(twice[0], axis)
-    np.testing.assert_array_equal(twice[1], angle)
-    for sequence in euler.SEQUENCES:
-        a, _ = euler.from_quaternion(q, sequence, "extrinsic")
-        back = handedness.mirror_euler(handedness.mirror_euler(a, sequence), sequence)
-        np.testing.assert_array_equal(back, a)
-
-
-@given(quaternions(), points(), sequences, frames)
-def test_handedness_rules_agree_with_each_other(
-    q: np.ndarray, p: np.ndarray, sequence: str, frame: str
-) -> None:
-    m = handedness.mirror_quaternion(q)
-    # the mirrored rotation moves mirrored points to mirrored images: S (R v) = (S R S)(S v)
-    np.testing.assert_allclose(
-        handedness.mirror_points(quaternion.apply(q, p)),
-        quaternion.apply(m, handedness.mirror_points(p)),
-        atol=1e-9,
-    )
-    for vectors in ("row", "column"):
-        np.testing.assert_allclose(
-            handedness.mirror_matrix(matrix.from_quaternion(q, vectors=vectors)),
-            matrix.from_quaternion(m, vectors=vectors),
-            atol=TOL,
-        )
-    axis, angle = axis_angle.from_quaternion(q)
-    max_, mangle = handedness.mirror_axis_angle(axis, angle)
-    assert rotation_distance(axis_angle.to_quaternion(max_, mangle), m) < TOL
-    angles, locked = euler.from_quaternion(q, sequence, frame)  # type: ignore[arg-type]
-    mirrored = euler.to_quaternion(handedness.mirror_euler(angles, sequence), sequence, frame)  # type: ignore[arg-type]
-    # the extracted angles carry the documented gimbal-band error; the mirror rule adds none
-    assert rotation_distance(mirrored, m) < (2 * euler.GIMBAL_LOCK_TOLERANCE if locked else TOL)
 
 
 @given(quaternions(), quaternions(), quaternions())

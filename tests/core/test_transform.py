@@ -7,10 +7,10 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from service.core import axis_angle, handedness, matrix, quaternion, transform
+from service.core import axes, axis_angle, matrix, quaternion, transform
 from service.core.errors import NotAffineError, ReflectionError, ShearError, SingularMatrixError
 
-from ..helpers import random_quaternions, rotation_distance
+from ..helpers import mirror_points, mirror_quaternion, random_quaternions, rotation_distance
 from ..strategies import points, quaternions, vectors_conventions
 
 magnitudes = st.floats(min_value=1e-3, max_value=1e3)
@@ -162,17 +162,13 @@ def test_chain_applies_in_order(vectors: str) -> None:
 
 
 def test_mirroring_a_transform_mirrors_its_parts() -> None:
+    mirror = axes.ChangeOfBasis.between("RUF", "RUB")
     q = axis_angle.to_quaternion([1, 2, 3], 0.7)
     s, t = np.array([1.0, 2.0, 3.0]), np.array([4.0, 5.0, 6.0])
     for vectors in ("row", "column"):
         M = transform.from_parts(s, q, t, vectors=vectors)
-        mirrored = transform.from_parts(
-            s,
-            handedness.mirror_quaternion(q),
-            handedness.mirror_points(t),
-            vectors=vectors,
-        )
-        np.testing.assert_allclose(handedness.mirror_transform(M), mirrored, atol=1e-15)
+        mirrored = transform.from_parts(s, mirror_quaternion(q), mirror_points(t), vectors=vectors)
+        np.testing.assert_allclose(mirror.transform(M), mirrored, atol=1e-15)
 
 
 @pytest.mark.parametrize("size", [1e-300, 1e-150, 1e150, 1e300])

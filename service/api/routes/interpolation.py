@@ -2,29 +2,25 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Annotated
 
 import numpy as np
-from fastapi import APIRouter
-from pydantic import BaseModel
+from fastapi import APIRouter, Body
 
-from ...config import Settings
 from ...core import interpolation, quaternion
-from ...core._arrays import Array
-from ...core.errors import RotationError
-from ...core.interpolation import Extrapolation, Method
 from ..conventions import CONVENTIONS_DOC, resolve
-from ..errors import ApiError, Loc, item, located
-from ..operations import Binary, binary_example, operation
-from ..rotations import check_count, points_in, render, request_points, to_quaternions
+from ..errors import INDEX, check_count, sources
+from ..openapi import PROBLEMS
+from ..routing import AppSettings, Binary, OperationRoute, binary_example, serving
 from ..schemas.interpolation import (
     KeyframesRequest,
     KeyframesResponse,
+    SlerpFrame,
     SlerpRequest,
     SlerpResponse,
 )
 
-router = APIRouter(prefix="/v1", tags=["interpolation"])
+router = APIRouter(prefix="/v1", tags=["interpolation"], route_class=OperationRoute)
 
 INTERPOLATION_DOC = (
     CONVENTIONS_DOC
@@ -41,63 +37,59 @@ key) or `extrapolate` (keep turning at the end key's angular velocity).
 Z90 = {"type": "axis_angle", "axis": [0, 0, 1], "angle": 90}
 
 
-def _one_of(body: BaseModel, first: str, second: str) -> str:
-    """Which of two alternative fields the client set; a validation error unless exactly one."""
-    given = [name for name in (first, second) if name in body.model_fields_set]
-    if len(given) == 1:
-        return given[0]
-    if given:
-        msg = f"give `{first}` or `{second}`, not both"
-        raise ApiError("validation-error", msg, [item(("body", second), msg, "one_of")])
-    msg = f"give `{first}` or `{second}`"
-    raise ApiError("validation-error", msg, [item(("body", first), msg, "missing")])
-
-
-def _loc(error: RotationError) -> Loc:
-    """JSON path of a domain error of core.interpolation, from its ``field`` and ``index``."""
-    if error.field == "time":
-        return ("body", "keys", *error.index, "time")
-    return ("body", error.field or "times", *error.index)
-
-
-def _sample(
-    keys: Array,
-    key_times: Any,
-    times: Array,
-    method: Method,
-    extrapolation: Extrapolation,
-    shortest: bool = True,
-) -> tuple[Array, Array]:
-    try:
-        return interpolation.sample(
-            keys, key_times, times, method=method, extrapolation=extrapolation, shortest=shortest
-        )
-    except RotationError as exc:
-        raise located(exc, _loc(exc)) from None
-
-
 def _frames_asked(body: SlerpRequest) -> int:
     return body.frames if "frames" in body.model_fields_set else len(body.times)
 
 
-@operation(
-    router,
-    "/slerp",
-    request=SlerpRequest,
-    # up to max_frames frames x max_frame_points points can take a second; a few frames, no
-    offload=lambda b: _frames_asked(b) > 500 or _frames_asked(b) * len(request_points(b)) > 100_000,
-    binary=Binary(
-        result=lambda payload: np.stack(
-            [frame.get("points", np.empty((0, 3))) for frame in payload["frames"]]
-        ),
-        example=binary_example(
-            "/v1/slerp",
-            '{"start": {"type": "cardan", "angles": [0, 0, 0]}, '
-            '"end": {"type": "cardan", "angles": [0, 0, 1]}, "frames": 5}',
-        ),
-        shape="shape (frames, n, 3): every frame's points",
+SLERP_EXAMPLES = {
+    "quarter-turn": {
+        "summary": "A quarter turn about Z in 3 equal steps",
+        "value": {
+            "unit": "deg",
+            "start": {"type": "cardan", "angles": [0, 0, 0]},
+            "end": Z90,
+            "frames": 4,
+            "to": ["axis_angle"],
+        },
+    },
+    "cardan-lerp-comparison": {
+        "summary": "Linear Cardan angles: unequal steps between the same two rotations",
+        "value": {
+            "unit": "deg",
+            "method": "cardan_lerp",
+            "frames": 5,
+            "to": ["cardan"],
+            "start": {"type": "cardan", "angles": [0, 0, 0]},
+            "end": {"type": "cardan", "angles": [90, 90, 0]},
+        },
+    },
+    "points-at-times": {
+        "summary": "A point carried along, at chosen times",
+        "value": {
+            "unit": "deg",
+            "start": {"type": "cardan", "angles": [0, 0, 0]},
+            "end": Z90,
+            "times": [0, 0.5, 1],
+            "points": [[1, 0, 0]],
+            "to": ["quaternion"],
+        },
+    },
+}
+FRAME_POINTS = Binary(
+    result=lambda payload: np.stack(
+        [frame.get("points", np.empty((0, 3))) for frame in payload["frames"]]
     ),
-    response=SlerpResponse,
+    example=binary_example(
+        "/v1/slerp",
+        '{"start": {"type": "cardan", "angles": [0, 0, 0]}, '
+        '"end": {"type": "cardan", "angles": [0, 0, 1]}, "frames": 5}',
+    ),
+    shape="shape (frames, n, 3): every frame's points",
+)
+
+
+@router.post(
+    "/slerp",
     summary="Interpolate between two rotations",
     description="Frames from `start` (t = 0) to `end` (t = 1): `frames` equally spaced ones, "
     "both ends included, or one per entry of `times`. `method`: `slerp` (default), `nlerp` or "
@@ -105,66 +97,40 @@ def _frames_asked(body: SlerpRequest) -> int:
     "`points`, also those points rotated by the frame's rotation. `path: direct` keeps the "
     "quaternions' signs as given (the long way round when their dot product is negative).\n"
     + INTERPOLATION_DOC,
-    examples={
-        "quarter-turn": {
-            "summary": "A quarter turn about Z in 3 equal steps",
-            "value": {
-                "unit": "deg",
-                "start": {"type": "cardan", "angles": [0, 0, 0]},
-                "end": Z90,
-                "frames": 4,
-                "to": ["axis_angle"],
-            },
-        },
-        "cardan-lerp-comparison": {
-            "summary": "Linear Cardan angles: unequal steps between the same two rotations",
-            "value": {
-                "unit": "deg",
-                "method": "cardan_lerp",
-                "frames": 5,
-                "to": ["cardan"],
-                "start": {"type": "cardan", "angles": [0, 0, 0]},
-                "end": {"type": "cardan", "angles": [90, 90, 0]},
-            },
-        },
-        "points-at-times": {
-            "summary": "A point carried along, at chosen times",
-            "value": {
-                "unit": "deg",
-                "start": {"type": "cardan", "angles": [0, 0, 0]},
-                "end": Z90,
-                "times": [0, 0.5, 1],
-                "points": [[1, 0, 0]],
-                "to": ["quaternion"],
-            },
-        },
-    },
+    responses=PROBLEMS,
 )
-def slerp(body: SlerpRequest, settings: Settings) -> dict[str, Any]:
+@serving(
+    binary=FRAME_POINTS,
+    # up to max_frames frames x max_frame_points points can take a second; a few frames, no
+    offload=lambda b: _frames_asked(b) > 500 or _frames_asked(b) * len(b.points) > 100_000,
+)
+def slerp(
+    body: Annotated[SlerpRequest, Body(openapi_examples=SLERP_EXAMPLES)], settings: AppSettings
+) -> SlerpResponse:
     conv = resolve(body)
-    if _one_of(body, "frames", "times") == "frames":
+    if "frames" in body.model_fields_set:
         check_count(body.frames, settings.max_frames, ("body", "frames"), "frames")
         times = np.linspace(0.0, 1.0, body.frames)
     else:
         check_count(len(body.times), settings.max_frames, ("body", "times"), "frames")
         times = np.array(body.times)
     carry = "points" in body.model_fields_set
-    given = request_points(body)
     if carry:
-        n = len(given)
+        n = len(body.points)
         check_count(n, settings.max_points, ("body", "points"), "points")
         check_count(len(times) * n, settings.max_frame_points, ("body", "points"), "frame points")
-    locs = [("body", "start"), ("body", "end")]
-    ends = to_quaternions([body.start, body.end], locs, conv, settings)
-    shortest = body.path == "shortest"
-    q, _ = _sample(ends, [0.0, 1.0], times, body.method, body.extrapolation, shortest)
-    angles = conv.angle_out(quaternion.angle_between(ends[0], q))
-    frames = [
+    ends = conv.rotations([body.start, body.end], [("body", "start"), ("body", "end")], settings)
+    q, _ = interpolation.sample(
+        ends, [0.0, 1.0], times, method=body.method, extrapolation=body.extrapolation,
+        shortest=body.path == "shortest",
+    )  # fmt: skip
+    angles = conv.angles_out(quaternion.angle_between(ends[0], q)).tolist()
+    frames: list[SlerpFrame] = [
         {"t": t, "rotation": r, "angle": a}
-        for t, r, a in zip(times.tolist(), render(q, conv, body.to), angles.tolist(), strict=True)
+        for t, r, a in zip(times.tolist(), conv.render(q, body.to), angles, strict=True)
     ]
     if carry:  # every frame's points in one batched rotation: (frames, points, 3)
-        points = quaternion.apply(q[:, None, :], points_in(given, conv)[None]) + 0.0
+        points = conv.points_out(quaternion.apply(q[:, None, :], conv.points(body.points)[None]))
         for frame, p in zip(frames, points, strict=True):
             frame["points"] = p
     return {
@@ -176,13 +142,39 @@ def slerp(body: SlerpRequest, settings: Settings) -> dict[str, Any]:
     }
 
 
-@operation(
-    router,
+KEYFRAMES_EXAMPLES = {
+    "spline": {
+        "summary": "A smooth (C2) path through three keys, 2 frames per second",
+        "value": {
+            "unit": "deg",
+            "method": "spline",
+            "frame_rate": 2,
+            "to": ["quaternion"],
+            "keys": [
+                {"time": 0, "rotation": {"type": "cardan", "angles": [0, 0, 0]}},
+                {"time": 1, "rotation": Z90},
+                {"time": 2, "rotation": {"type": "cardan", "angles": [90, 0, 90]}},
+            ],
+        },
+    },
+    "clamped-times": {
+        "summary": "Piecewise slerp at given times, holding the last key after the end",
+        "value": {
+            "unit": "deg",
+            "times": [0.5, 1.5, 3],
+            "extrapolation": "clamp",
+            "to": ["axis_angle"],
+            "keys": [
+                {"time": 0, "rotation": {"type": "cardan", "angles": [0, 0, 0]}},
+                {"time": 2, "rotation": Z90},
+            ],
+        },
+    },
+}
+
+
+@router.post(
     "/keyframes",
-    request=KeyframesRequest,
-    # up to max_keys keys (a spline solve) and max_frames rendered frames
-    offload=lambda b: len(b.keys) > 500 or len(b.times) > 500 or "frame_rate" in b.model_fields_set,
-    response=KeyframesResponse,
     summary="Sample a keyframe timeline",
     description="Rotations through `keys` (at least two, strictly increasing `time`), sampled "
     "at `times` or at `frame_rate` frames per unit of time from the first key to the last. "
@@ -192,63 +184,41 @@ def slerp(body: SlerpRequest, settings: Settings) -> dict[str, Any]:
     "(comparison only). Every frame carries its angular velocity, in the angle unit per unit of "
     "time, about the world axes (default) or the body's own (`angular_velocity_frame`).\n"
     + INTERPOLATION_DOC,
-    examples={
-        "spline": {
-            "summary": "A smooth (C2) path through three keys, 2 frames per second",
-            "value": {
-                "unit": "deg",
-                "method": "spline",
-                "frame_rate": 2,
-                "to": ["quaternion"],
-                "keys": [
-                    {"time": 0, "rotation": {"type": "cardan", "angles": [0, 0, 0]}},
-                    {"time": 1, "rotation": Z90},
-                    {"time": 2, "rotation": {"type": "cardan", "angles": [90, 0, 90]}},
-                ],
-            },
-        },
-        "clamped-times": {
-            "summary": "Piecewise slerp at given times, holding the last key after the end",
-            "value": {
-                "unit": "deg",
-                "times": [0.5, 1.5, 3],
-                "extrapolation": "clamp",
-                "to": ["axis_angle"],
-                "keys": [
-                    {"time": 0, "rotation": {"type": "cardan", "angles": [0, 0, 0]}},
-                    {"time": 2, "rotation": Z90},
-                ],
-            },
-        },
-    },
+    responses=PROBLEMS,
 )
-def keyframes(body: KeyframesRequest, settings: Settings) -> dict[str, Any]:
+@serving(
+    # up to max_keys keys (a spline solve) and max_frames rendered frames
+    offload=lambda b: len(b.keys) > 500 or len(b.times) > 500 or "frame_rate" in b.model_fields_set,
+)
+def keyframes(
+    body: Annotated[KeyframesRequest, Body(openapi_examples=KEYFRAMES_EXAMPLES)],
+    settings: AppSettings,
+) -> KeyframesResponse:
     check_count(len(body.keys), settings.max_keys, ("body", "keys"), "keys")
     conv = resolve(body)
-    try:
+    with sources(time=("body", "keys", INDEX, "time")):
         key_times = interpolation.check_times([k.time for k in body.keys])
-    except RotationError as exc:
-        raise located(exc, _loc(exc)) from None
-    if _one_of(body, "times", "frame_rate") == "times":
-        check_count(len(body.times), settings.max_frames, ("body", "times"), "frames")
-        times = np.array(body.times)
-    else:
-        start, stop = float(key_times[0]), float(key_times[-1])
-        count = interpolation.frame_count(stop - start, body.frame_rate)
-        check_count(count, settings.max_frames, ("body", "frame_rate"), "frames")
-        times = interpolation.frame_times(start, stop, body.frame_rate)
-    locs = [("body", "keys", i, "rotation") for i in range(len(body.keys))]
-    keys = to_quaternions([k.rotation for k in body.keys], locs, conv, settings)
-    q, omega = _sample(keys, key_times, times, body.method, body.extrapolation)
+        if "times" in body.model_fields_set:
+            check_count(len(body.times), settings.max_frames, ("body", "times"), "frames")
+            times = np.array(body.times)
+        else:
+            start, stop = float(key_times[0]), float(key_times[-1])
+            count = interpolation.frame_count(stop - start, body.frame_rate)
+            check_count(count, settings.max_frames, ("body", "frame_rate"), "frames")
+            times = interpolation.frame_times(start, stop, body.frame_rate)
+        locs = [("body", "keys", i, "rotation") for i in range(len(body.keys))]
+        keys = conv.rotations([k.rotation for k in body.keys], locs, settings)
+        q, omega = interpolation.sample(
+            keys, key_times, times, method=body.method, extrapolation=body.extrapolation
+        )
     if body.angular_velocity_frame == "world":
         omega = quaternion.apply(q, omega)
-    omega = conv.angle_out(omega) + 0.0  # + 0.0: no -0.0 in outputs
-    frames = [
-        {"time": t, "rotation": r, "angular_velocity": w}
-        for t, r, w in zip(times.tolist(), render(q, conv, body.to), omega.tolist(), strict=True)
-    ]
+    velocities = conv.angles_out(omega).tolist()
     return {
-        "frames": frames,
+        "frames": [
+            {"time": t, "rotation": r, "angular_velocity": w}
+            for t, r, w in zip(times.tolist(), conv.render(q, body.to), velocities, strict=True)
+        ],
         "method": body.method,
         "extrapolation": body.extrapolation,
         "angular_velocity_frame": body.angular_velocity_frame,

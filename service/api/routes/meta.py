@@ -27,12 +27,17 @@ async def healthz() -> HealthResponse:
 router.add_api_route("/healthz", healthz, methods=["HEAD"], include_in_schema=False)
 
 
-@router.get(
+#: Documentation of problem types; included after the operations, since routes are matched in
+#: order and these are rarely asked for.
+problems = APIRouter(tags=["service"])
+
+
+@problems.get(
     "/problems/{code}",
     summary="Describe a problem type",
     description="The `type` of every error response is `/problems/<code>`; this explains it.",
     response_model=ProblemType,
-    responses={404: problem_response(404)},
+    responses={404: problem_response(404), 422: problem_response(422)},
 )
 async def problem_type(
     code: Annotated[

@@ -2,21 +2,16 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Annotated, Any
 
 import numpy as np
-from fastapi import APIRouter
+from fastapi import APIRouter, Body
 
-from ...config import Settings
-from ...core import axis_angle, handedness
-from ...core import motion as kinematics
-from ...core import rigid_body as dynamics
-from ...core._arrays import TINY, safe_norm
-from ...core.errors import RotationError
-from ..conventions import CONVENTIONS_DOC, Conventions, resolve
-from ..errors import located
-from ..operations import operation
-from ..rotations import check_count, points_in, render, to_quaternion, to_quaternions
+from ...core import Array, axis_angle, motion, rigid_body
+from ..conventions import CONVENTIONS_DOC, resolve
+from ..errors import check_count
+from ..openapi import PROBLEMS
+from ..routing import AppSettings, OperationRoute, serving
 from ..schemas.motion import (
     IntegrateBody,
     IntegrateRequest,
@@ -29,7 +24,7 @@ from ..schemas.motion import (
     TrajectoryResponse,
 )
 
-router = APIRouter(prefix="/v1", tags=["motion"])
+router = APIRouter(prefix="/v1", tags=["motion"], route_class=OperationRoute)
 
 VECTORS_DOC = (
     CONVENTIONS_DOC
@@ -52,16 +47,33 @@ FIGURE_1 = {
 }  # fmt: skip
 
 
-def _placed(exc: RotationError, fields: tuple[str, ...]) -> Exception:
-    """A core error about one of the request's top-level ``fields``, at its JSON path."""
-    return located(exc, ("body", exc.field, *exc.index) if exc.field in fields else ("body",))
+TRAJECTORY_EXAMPLES = {
+    "figure-1": {
+        "summary": "Figure 1: 10 x π/10 about Z, then 10 x π/10 about Y, from (1, 0, 0)",
+        "value": FIGURE_1,
+    },
+    "body-axes-in-degrees": {
+        "summary": "90° about Z, then 90° about the points' own (turned) X, with rotations",
+        "value": {
+            "unit": "deg",
+            "points": [[1, 0, 0], [0, 1, 0]],
+            "method": "matrix",
+            "steps": [
+                {"rotation": {"type": "cardan", "angles": [0, 0, 45]}, "repeat": 2},
+                {
+                    "rotation": {"type": "axis_angle", "axis": [1, 0, 0], "angle": 90},
+                    "repeat": 1,
+                    "frame": "body",
+                },
+            ],
+            "to": ["quaternion"],
+        },
+    },
+}
 
 
-@operation(
-    router,
+@router.post(
     "/trajectory",
-    request=TrajectoryRequest,
-    response=TrajectoryResponse,
     summary="Points after every single application of repeated rotations",
     description="The design document's worked example (source code 1 and 2, figure 1): each "
     "step applies its `rotation` `repeat` times and a frame is recorded after every single "
@@ -71,33 +83,16 @@ def _placed(exc: RotationError, fields: tuple[str, ...]) -> Exception:
     "either of the document's programs, q v q̄ (`quaternion`) or v M with the arbitrary-axis "
     "matrix (`matrix`); they agree to rounding. Applying a rotation j times is computed as one "
     "rotation by j times its angle, so no error accumulates along the frames.\n" + VECTORS_DOC,
-    examples={
-        "figure-1": {
-            "summary": "Figure 1: 10 x π/10 about Z, then 10 x π/10 about Y, from (1, 0, 0)",
-            "value": FIGURE_1,
-        },
-        "body-axes-in-degrees": {
-            "summary": "90° about Z, then 90° about the points' own (turned) X, with rotations",
-            "value": {
-                "unit": "deg",
-                "points": [[1, 0, 0], [0, 1, 0]],
-                "method": "matrix",
-                "steps": [
-                    {"rotation": {"type": "cardan", "angles": [0, 0, 45]}, "repeat": 2},
-                    {
-                        "rotation": {"type": "axis_angle", "axis": [1, 0, 0], "angle": 90},
-                        "repeat": 1,
-                        "frame": "body",
-                    },
-                ],
-                "to": ["quaternion"],
-            },
-        },
-    },
+    responses=PROBLEMS,
+)
+@serving(
     # 1,000,000 frame points at the limits take about 0.45 s to encode
     offload=lambda b: sum(s.repeat for s in b.steps) * max(1, len(b.points)) > 20_000,
 )
-def trajectory(body: TrajectoryRequest, settings: Settings) -> dict[str, Any]:
+def trajectory(
+    body: Annotated[TrajectoryRequest, Body(openapi_examples=TRAJECTORY_EXAMPLES)],
+    settings: AppSettings,
+) -> TrajectoryResponse:
     conv = resolve(body)
     check_count(len(body.steps), settings.max_rotations, ("body", "steps"), "steps")
     count = 1 + sum(step.repeat for step in body.steps)
@@ -106,29 +101,48 @@ def trajectory(body: TrajectoryRequest, settings: Settings) -> dict[str, Any]:
         count * len(body.points), settings.max_frame_points, ("body", "points"), "frame points"
     )
     locs = [("body", "steps", i, "rotation") for i in range(len(body.steps))]
-    q = to_quaternions([s.rotation for s in body.steps], locs, conv, settings)
+    q = conv.rotations([s.rotation for s in body.steps], locs, settings)
     rotvecs = axis_angle.quaternion_to_rotvec(q)
     repeats = [s.repeat for s in body.steps]
     in_body = [s.frame == "body" for s in body.steps]
-    points = points_in(body.points, conv)
-    frames = kinematics.trajectory(points, rotvecs, repeats, in_body, method=body.method)
-    result: dict[str, Any] = {"frames": frames + 0.0}  # + 0.0: no -0.0 in outputs
+    points = conv.points(body.points)
+    frames = motion.trajectory(points, rotvecs, repeats, in_body, method=body.method)
+    result: TrajectoryResponse = {
+        "frames": conv.points_out(frames),
+        "method": body.method,
+        "step_frames": [s.frame for s in body.steps],
+        "conventions": conv.echo(),
+    }
     if body.to:
-        orientations = kinematics.program(rotvecs, repeats, in_body)
-        result["rotations"] = render(orientations, conv, body.to)
-    result.update(
-        method=body.method,
-        step_frames=[s.frame for s in body.steps],
-        conventions=conv.echo(),
-    )
+        result["rotations"] = conv.render(motion.program(rotvecs, repeats, in_body), body.to)
     return result
 
 
-@operation(
-    router,
+MOTION_EXAMPLES = {
+    "sample-1": {
+        "summary": "Sample 1: speed 1, yaw 0.05 rad per frame, in the X-Z plane",
+        "value": {
+            "speed": 1,
+            "turn": {"type": "cardan", "angles": [0, 0.05, 0]},
+            "steps": 3,
+            "to": ["cardan"],
+        },
+    },
+    "sample-2": {
+        "summary": "Sample 2: speed 10, 0.05 rad per frame about the world Y axis",
+        "value": {
+            "speed": 10,
+            "turn": {"type": "axis_angle", "axis": [0, 1, 0], "angle": 0.05},
+            "steps": 2,
+            "to": ["quaternion"],
+        },
+    },
+}
+
+
+@router.post(
     "/motion",
-    request=MotionRequest,
-    response=MotionResponse,
+    name="motion",
     summary="Move a model along its forward axis while it turns (the document's samples)",
     description="The design document's source code 3 and 4, generalised. Each frame the model "
     "first moves `speed` along its current forward direction (`forward` in its own axes, "
@@ -139,74 +153,66 @@ def trajectory(body: TrajectoryRequest, settings: Settings) -> dict[str, Any]:
     "steps + 1 frames (frame 0 is the initial pose), each with the position, the rotation in "
     "the forms of `to` and the 4x4 model matrix M = MR MP (translation in the last row in row "
     "convention, m[3][0..2] as sample 2 sets it).\n" + VECTORS_DOC,
-    examples={
-        "sample-1": {
-            "summary": "Sample 1: speed 1, yaw 0.05 rad per frame, in the X-Z plane",
-            "value": {
-                "speed": 1,
-                "turn": {"type": "cardan", "angles": [0, 0.05, 0]},
-                "steps": 3,
-                "to": ["cardan"],
-            },
-        },
-        "sample-2": {
-            "summary": "Sample 2: speed 10, 0.05 rad per frame about the world Y axis",
-            "value": {
-                "speed": 10,
-                "turn": {"type": "axis_angle", "axis": [0, 1, 0], "angle": 0.05},
-                "steps": 2,
-                "to": ["quaternion"],
-            },
-        },
-    },
-    offload=lambda b: b.steps > 1000,  # 10,000 frames of all forms: about 0.35 s to render
+    responses=PROBLEMS,
 )
-def motion(body: MotionRequest, settings: Settings) -> dict[str, Any]:
+@serving(offload=lambda b: b.steps > 1000)  # 10,000 frames of all forms: about 0.35 s
+def drive_model(
+    body: Annotated[MotionRequest, Body(openapi_examples=MOTION_EXAMPLES)], settings: AppSettings
+) -> MotionResponse:
     check_count(body.steps + 1, settings.max_frames, ("body", "steps"), "frames")
     conv = resolve(body)
-    q = to_quaternions(
-        [body.rotation, body.turn], [("body", "rotation"), ("body", "turn")], conv, settings
+    locs = [("body", "rotation"), ("body", "turn")]
+    q = conv.rotations([body.rotation, body.turn], locs, settings)
+    position, forward = conv.points([body.position, body.forward])
+    turn = axis_angle.quaternion_to_rotvec(q[1])
+    positions, rotations = motion.drive(
+        position, q[0], forward, body.speed, turn, body.steps, body.frame
     )
-    vectors = points_in([body.position, body.forward], conv)
-    try:
-        positions, rotations = kinematics.drive(
-            vectors[0],
-            q[0],
-            vectors[1],
-            body.speed,
-            axis_angle.quaternion_to_rotvec(q[1]),
-            body.steps,
-            body.frame,
-        )
-    except RotationError as exc:
-        raise _placed(exc, ("forward",)) from None
-    positions += 0.0  # no -0.0 in outputs
-    M = kinematics.model_matrix(rotations, positions, vectors=conv.vectors) + 0.0
-    frames = [
-        {"position": p, "rotation": r, "matrix": m}
-        for p, r, m in zip(
-            positions.tolist(), render(rotations, conv, body.to), M.tolist(), strict=True
-        )
-    ]
-    return {"frames": frames, "frame": body.frame, "conventions": conv.echo()}
+    M = motion.model_matrix(rotations, positions, vectors=conv.vectors)
+    frames = zip(
+        conv.points_out(positions).tolist(),
+        conv.render(rotations, body.to),
+        conv.points_out(M).tolist(),
+        strict=True,
+    )
+    return {
+        "frames": [{"position": p, "rotation": r, "matrix": m} for p, r, m in frames],
+        "frame": body.frame,
+        "conventions": conv.echo(),
+    }
 
 
-def _sampled(steps: int, every: int) -> np.ndarray:
+def _sampled(steps: int, every: int) -> Array:
     """Indices of the frames to return: every n-th one and always the last."""
-    return np.unique(np.append(np.arange(0, steps + 1, min(every, steps + 1)), steps))
+    kept: Array = np.unique(np.append(np.arange(0, steps + 1, min(every, steps + 1)), steps))
+    return kept
 
 
-def _omega_in(omega: Any, conv: Conventions) -> np.ndarray:
-    """Angular velocities (..., 3) in radians per time, in the output handedness (axial)."""
-    w = conv.angle_in(omega)
-    return handedness.mirror_axial(w) if conv.mirrored else w
+INTEGRATE_EXAMPLES = {
+    "constant": {
+        "summary": "π/2 rad/s about Z for 4 steps of 0.25 s: a quarter turn in all",
+        "value": {"omega": [0, 0, 1.5707963267948966], "dt": 0.25, "steps": 4,
+                  "to": ["axis_angle"]},
+    },
+    "segments": {
+        "summary": "30°/s about the body's Y for 3 s, then about its X for 3 s",
+        "value": {
+            "unit": "deg",
+            "frame": "body",
+            "dt": 1.0,
+            "segments": [{"omega": [0, 30, 0], "steps": 3}, {"omega": [30, 0, 0], "steps": 3}],
+            "to": ["cardan"],
+        },
+    },
+}  # fmt: skip
 
 
-@operation(
-    router,
+def _integrate_steps(body: Any) -> int:
+    return sum(s.steps for s in getattr(body, "segments", [body]))
+
+
+@router.post(
     "/integrate",
-    request=IntegrateBody,
-    response=IntegrateResponse,
     summary="Orientation frames from an angular velocity",
     description="Integrates the orientation under a constant angular velocity `omega` for "
     "`steps` steps of `dt`, or a piecewise-constant one given as `segments` "
@@ -217,27 +223,13 @@ def _omega_in(omega: Any, conv: Conventions) -> np.ndarray:
     "every frame is exact: no first-order drift, no renormalisation. `frame: world` (default) "
     "reads ω in the fixed axes (q' = exp(ω dt) q), `frame: body` in the body's own axes "
     "(q' = q exp(ω dt)). Frames are at t = 0, dt, 2 dt, ...\n" + VECTORS_DOC,
-    examples={
-        "constant": {
-            "summary": "π/2 rad/s about Z for 4 steps of 0.25 s: a quarter turn in all",
-            "value": {"omega": [0, 0, 1.5707963267948966], "dt": 0.25, "steps": 4,
-                      "to": ["axis_angle"]},
-        },
-        "segments": {
-            "summary": "30°/s about the body's Y for 3 s, then about its X for 3 s",
-            "value": {
-                "unit": "deg",
-                "frame": "body",
-                "dt": 1.0,
-                "segments": [{"omega": [0, 30, 0], "steps": 3}, {"omega": [30, 0, 0], "steps": 3}],
-                "to": ["cardan"],
-            },
-        },
-    },
-    # 100,000 frames of all forms: about 3 s to render
-    offload=lambda b: sum(s.steps for s in getattr(b, "segments", [b])) > 1000,
-)  # fmt: skip
-def integrate(body: Any, settings: Settings) -> dict[str, Any]:
+    responses=PROBLEMS,
+)
+@serving(offload=lambda b: _integrate_steps(b) > 1000)  # 100,000 frames of all forms: ~3 s
+def integrate(
+    body: Annotated[IntegrateBody, Body(openapi_examples=INTEGRATE_EXAMPLES)],
+    settings: AppSettings,
+) -> IntegrateResponse:
     if isinstance(body, IntegrateRequest):
         omega, steps, loc = [body.omega], [body.steps], ("body", "steps")
     else:
@@ -247,23 +239,47 @@ def integrate(body: Any, settings: Settings) -> dict[str, Any]:
     keep = _sampled(sum(steps), body.every)
     check_count(len(keep) - 1, settings.max_frames, ("body", "every"), "frames after the first")
     conv = resolve(body)
-    q0 = to_quaternion(body.rotation, ("body", "rotation"), conv, settings)
-    try:
-        q = kinematics.integrate(q0, _omega_in(omega, conv), steps, body.dt, body.frame)
-    except RotationError as exc:
-        raise _placed(exc, ("dt",)) from None
-    frames = [
-        {"t": t, "rotation": r}
-        for t, r in zip((keep * body.dt).tolist(), render(q[keep], conv, body.to), strict=True)
-    ]
-    return {"frames": frames, "frame": body.frame, "conventions": conv.echo()}
+    q0 = conv.rotation(body.rotation, ("body", "rotation"), settings)
+    q = motion.integrate(q0, conv.axial(omega), steps, body.dt, body.frame)
+    times = conv.points_out(keep * body.dt).tolist()
+    return {
+        "frames": [
+            {"t": t, "rotation": r}
+            for t, r in zip(times, conv.render(q[keep], body.to), strict=True)
+        ],
+        "frame": body.frame,
+        "conventions": conv.echo(),
+    }
 
 
-@operation(
-    router,
+RIGID_BODY_EXAMPLES = {
+    "tennis-racket": {
+        "summary": "Spin close to the intermediate axis: the body flips (tennis racket)",
+        "value": {
+            "inertia": [1, 2, 3],
+            "omega": [0.001, 1, 0.001],
+            "dt": 0.5,
+            "steps": 4,
+            "to": ["quaternion"],
+        },
+    },
+    "tensor": {
+        "summary": "A full inertia tensor and a world-frame angular velocity",
+        "value": {
+            "inertia": [[2, 0.1, 0], [0.1, 1.5, 0], [0, 0, 1]],
+            "omega": [0, 0, 2],
+            "omega_frame": "world",
+            "dt": 0.01,
+            "steps": 2,
+            "to": ["axis_angle"],
+        },
+    },
+}
+
+
+@router.post(
     "/rigid-body",
-    request=RigidBodyRequest,
-    response=RigidBodyResponse,
+    name="rigid_body",
     summary="Torque-free rigid body: orientation, angular velocity and momentum over time",
     description="Integrates Euler's equations of a free rigid body together with its "
     "orientation. `inertia` is three principal moments along the body axes, or a full "
@@ -277,76 +293,46 @@ def integrate(body: Any, settings: Settings) -> dict[str, Any]:
     "an exact rotation): |L| and world L are conserved to rounding, and the energy error is "
     "bounded, without drift, about 1e-8 relative at dt = 1 % of the rotation period; `drift` "
     "reports both.\n" + VECTORS_DOC,
-    examples={
-        "tennis-racket": {
-            "summary": "Spin close to the intermediate axis: the body flips (tennis racket)",
-            "value": {
-                "inertia": [1, 2, 3],
-                "omega": [0.001, 1, 0.001],
-                "dt": 0.5,
-                "steps": 4,
-                "to": ["quaternion"],
-            },
-        },
-        "tensor": {
-            "summary": "A full inertia tensor and a world-frame angular velocity",
-            "value": {
-                "inertia": [[2, 0.1, 0], [0.1, 1.5, 0], [0, 0, 1]],
-                "omega": [0, 0, 2],
-                "omega_frame": "world",
-                "dt": 0.01,
-                "steps": 2,
-                "to": ["axis_angle"],
-            },
-        },
-    },
-    # a sequential time loop: 100,000 steps take ~0.35 s before rendering
-    offload=lambda b: b.steps > 1000,
+    responses=PROBLEMS,
 )
-def rigid_body(body: RigidBodyRequest, settings: Settings) -> dict[str, Any]:
+@serving(offload=lambda b: b.steps > 1000)  # a sequential loop: 100,000 steps take ~0.35 s
+def simulate_rigid_body(
+    body: Annotated[RigidBodyRequest, Body(openapi_examples=RIGID_BODY_EXAMPLES)],
+    settings: AppSettings,
+) -> RigidBodyResponse:
     check_count(body.steps, settings.max_steps, ("body", "steps"), "steps")
     keep = _sampled(body.steps, body.every)
     check_count(len(keep) - 1, settings.max_frames, ("body", "every"), "frames after the first")
     conv = resolve(body)
-    q0 = to_quaternion(body.rotation, ("body", "rotation"), conv, settings)
-    inertia = np.asarray(body.inertia, dtype=np.float64)
-    if conv.mirrored and inertia.shape == (3, 3):
-        inertia = handedness.mirror_matrix(inertia)
-    omega = _omega_in(body.omega, conv)
-    try:
-        result = dynamics.simulate(
-            inertia, q0, omega, body.dt, body.steps, omega_frame=body.omega_frame
-        )
-    except RotationError as exc:
-        raise _placed(exc, ("inertia", "omega", "dt")) from None
-    L, E = result.momentum, result.energy
-    drift = {
-        "angular_momentum": float(np.max(safe_norm(L - L[0]))) / max(float(safe_norm(L[0])), TINY),
-        "energy": float(np.max(np.abs(E - E[0]))) / max(float(E[0]), TINY),
-    }
-    frames = [
-        {
-            "t": t,
-            "rotation": r,
-            "omega_body": wb,
-            "omega_world": ww,
-            "angular_momentum": m,
-            "energy": e,
-        }
-        for t, r, wb, ww, m, e in zip(
-            result.time[keep].tolist(),
-            render(result.rotation[keep], conv, body.to),
-            (conv.angle_out(result.omega_body[keep]) + 0.0).tolist(),  # + 0.0: no -0.0
-            (conv.angle_out(result.omega_world[keep]) + 0.0).tolist(),
-            (conv.angle_out(L[keep]) + 0.0).tolist(),
-            (E[keep] + 0.0).tolist(),
-            strict=True,
-        )
-    ]
+    q0 = conv.rotation(body.rotation, ("body", "rotation"), settings)
+    result = rigid_body.simulate(
+        conv.tensor(body.inertia), q0, conv.axial(body.omega), body.dt, body.steps,
+        omega_frame=body.omega_frame,
+    )  # fmt: skip
+    drift = conv.points_out(np.array(result.drift())).tolist()
+    frames = zip(
+        conv.points_out(result.time[keep]).tolist(),
+        conv.render(result.rotation[keep], body.to),
+        conv.angles_out(result.omega_body[keep]).tolist(),
+        conv.angles_out(result.omega_world[keep]).tolist(),
+        conv.angles_out(result.momentum[keep]).tolist(),
+        conv.points_out(result.energy[keep]).tolist(),
+        strict=True,
+    )
     return {
-        "frames": frames,
-        "principal_moments": result.moments,
-        "principal_axes": result.axes + 0.0,
-        "drift": drift,
+        "frames": [
+            {
+                "t": t,
+                "rotation": r,
+                "omega_body": wb,
+                "omega_world": ww,
+                "angular_momentum": m,
+                "energy": e,
+            }
+            for t, r, wb, ww, m, e in frames
+        ],
+        "principal_moments": conv.points_out(result.moments).tolist(),
+        "principal_axes": conv.points_out(result.axes).tolist(),
+        "drift": {"angular_momentum": drift[0], "energy": drift[1]},
         "conventions": conv.echo(),
     }

@@ -1,17 +1,39 @@
 """Models shared by every family of operations: rotations in and out, conventions, problems.
 
-Requests are strict: unknown fields are rejected, numbers must be finite JSON numbers (no NaN,
-Infinity, booleans or numeric strings), and rotations are a union tagged by ``type``. Optional
-request fields have defaults, never ``null``; which ones a client set is read from
-``model_fields_set`` (so a preset can fill in the rest). Responses never contain ``null``: a
-field that was not asked for is left out.
+Requests are pydantic models and strict: unknown fields are rejected, numbers must be finite JSON
+numbers (no NaN, Infinity, booleans or numeric strings), and rotations are a union tagged by
+``type``. Optional request fields have defaults, never ``null``; which ones a client set is read
+from ``model_fields_set`` (so a preset can fill in the rest). Every list stops at its first
+invalid item (``FailFast``), so that a body of a million bad values costs one error, not a
+million.
+
+Responses are ``TypedDict``s: what the handlers build and return, and what the OpenAPI document
+shows. They never contain ``null``: a field that was not asked for is absent (``NotRequired``).
+Large arrays (points, frames) travel as NumPy arrays (:data:`ArrayOut`), encoded by orjson.
+
+The vocabularies (Euler sequences, frames, vector conventions, ...) are the core's, imported.
 """
 
 from __future__ import annotations
 
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, TypeVar
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, PrivateAttr
+import numpy as np
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    FailFast,
+    Field,
+    GetCoreSchemaHandler,
+    PlainValidator,
+    ValidationError,
+    WithJsonSchema,
+)
+from pydantic_core import InitErrorDetails, PydanticCustomError, core_schema
+from typing_extensions import TypedDict
+
+from ...core import Array, axes, euler, matrix, quaternion
 
 FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
 
@@ -29,12 +51,11 @@ WHOLE = BeforeValidator(_whole)
 Vec3 = tuple[FiniteFloat, FiniteFloat, FiniteFloat]
 Mat3 = tuple[Vec3, Vec3, Vec3]
 
-EulerSequence = Literal[
-    "xyz", "xzy", "yxz", "yzx", "zxy", "zyx", "xyx", "xzx", "yxy", "yzy", "zxz", "zyz"
-]  # fmt: skip
-EulerFrame = Literal["extrinsic", "intrinsic"]
-Vectors = Literal["row", "column"]
-Handedness = Literal["left", "right"]
+EulerSequence = euler.Sequence
+EulerFrame = euler.Frame
+Vectors = matrix.Vectors
+Handedness = axes.Handedness
+CompositionFrame = quaternion.Frame
 Unit = Literal["rad", "deg"]
 Preset = Literal["dxlib", "directx", "opengl", "scipy", "ros"]
 OutputForm = Literal["quaternion", "matrix", "cardan", "euler", "axis_angle", "rotation_vector"]
@@ -46,7 +67,11 @@ OUTPUT_FORMS: tuple[OutputForm, ...] = (
     "axis_angle",
     "rotation_vector",
 )
-CompositionFrame = Literal["world", "body"]
+
+
+Item = TypeVar("Item")
+#: ``list[Item]`` that stops validating at its first invalid item (see the module doc).
+FastList = Annotated[list[Item], FailFast()]
 
 
 def _no_default(schema: dict[str, Any]) -> None:
@@ -54,8 +79,72 @@ def _no_default(schema: dict[str, Any]) -> None:
     schema.pop("default", None)
 
 
+def exactly_one(model: BaseModel, first: str, second: str) -> None:
+    """For a model validator: a 422 at ``second`` when both fields are given, at ``first``
+    (missing) when neither is. The JSON schema says the same with a ``oneOf`` of ``required``."""
+    given = [name for name in (first, second) if name in model.model_fields_set]
+    if len(given) == 1:
+        return
+    if given:
+        error = PydanticCustomError("one_of", f"give `{first}` or `{second}`, not both")
+        detail = InitErrorDetails(type=error, loc=(second,), input=getattr(model, second))
+    else:
+        detail = InitErrorDetails(type="missing", loc=(first,), input={})
+    raise ValidationError.from_exception_data(type(model).__name__, [detail])
+
+
+def one_of(first: str, second: str) -> ConfigDict:
+    """The JSON schema of a request that needs exactly one of two fields."""
+    return ConfigDict(json_schema_extra={"oneOf": [{"required": [first]}, {"required": [second]}]})
+
+
 class Strict(BaseModel):
     model_config = ConfigDict(strict=True, extra="forbid")
+
+
+class _PointArray:
+    """A JSON list of (x, y, z) points, validated like ``list[Vec3]`` and handed to the handler
+    as one (n, 3) float64 array. A binary body's array (:mod:`service.api.arrays`) is put in
+    the same field, so handlers see one type whichever way the points came."""
+
+    @classmethod
+    def __get_pydantic_core_schema__(
+        cls, source: Any, handler: GetCoreSchemaHandler
+    ) -> core_schema.CoreSchema:
+        listed = handler.generate_schema(FastList[Vec3])
+        as_array = core_schema.no_info_after_validator_function(_points_array, listed)
+        return core_schema.json_or_python_schema(
+            json_schema=as_array,
+            python_schema=core_schema.union_schema(
+                [core_schema.is_instance_schema(np.ndarray), as_array]
+            ),
+        )
+
+
+def _points_array(points: list[tuple[float, float, float]]) -> Array:
+    return np.array(points, dtype=np.float64).reshape(-1, 3)
+
+
+PointsIn = Annotated[Array, _PointArray]
+
+
+def _array(value: Any) -> Array:
+    return np.asarray(value, dtype=np.float64)
+
+
+def numbers(n: int) -> dict[str, Any]:
+    """The JSON schema of an array of ``n`` numbers."""
+    return {"type": "array", "items": {"type": "number"}, "minItems": n, "maxItems": n}
+
+
+# Response fields that hold NumPy arrays, documented as the JSON they encode to.
+PointsOut = Annotated[
+    Array, PlainValidator(_array), WithJsonSchema({"type": "array", "items": numbers(3)})
+]
+Floats3 = Annotated[list[float], Field(min_length=3, max_length=3)]
+Floats4 = Annotated[list[float], Field(min_length=4, max_length=4)]
+Matrix3Out = Annotated[list[Floats3], Field(min_length=3, max_length=3)]
+Matrix4Out = Annotated[list[Floats4], Field(min_length=4, max_length=4)]
 
 
 # --- rotations (input) ------------------------------------------------------------------------
@@ -119,6 +208,9 @@ class MatrixIn(Strict):
     )
 
 
+#: The identity rotation, the default of optional rotation fields.
+IDENTITY = CardanIn(type="cardan", angles=(0.0, 0.0, 0.0))
+
 RotationIn = Annotated[
     CardanIn | EulerIn | AxisAngleIn | RotationVectorIn | QuaternionIn | MatrixIn,
     Field(discriminator="type"),
@@ -137,9 +229,6 @@ class EulerSpec(Strict):
 
 class ConventionsIn(Strict):
     """Request-level conventions. Unset fields come from ``preset``; set ones override it."""
-
-    # Arrays that arrived as binary bodies instead of JSON fields (see api/operations.py).
-    _arrays: dict[str, Any] = PrivateAttr(default_factory=dict)
 
     preset: Preset = Field(
         "dxlib",
@@ -177,7 +266,7 @@ class ConventionsIn(Strict):
 class RotationRequest(ConventionsIn):
     """A request whose answer contains rotations."""
 
-    to: list[OutputForm] = Field(
+    to: FastList[OutputForm] = Field(
         default_factory=lambda: list(OUTPUT_FORMS),
         min_length=1,
         description="Output forms to include (default: all).",
@@ -187,7 +276,7 @@ class RotationRequest(ConventionsIn):
 # --- outputs ----------------------------------------------------------------------------------
 
 
-class QuaternionOut(BaseModel):
+class QuaternionOut(TypedDict):
     """Unit quaternion, canonical sign (w >= 0)."""
 
     w: float
@@ -196,43 +285,49 @@ class QuaternionOut(BaseModel):
     z: float
 
 
-class CardanOut(BaseModel):
-    angles: tuple[float, float, float] = Field(description="(θx, θy, θz): X, then Y, then Z.")
-    gimbal_lock: bool = Field(
-        description="θy is within 1e-7 rad of ±90°: only θx ± θz is determined; θz is set to 0."
-    )
+class CardanOut(TypedDict):
+    angles: Annotated[Floats3, Field(description="(θx, θy, θz): X, then Y, then Z.")]
+    gimbal_lock: Annotated[
+        bool,
+        Field(description="θy is within 1e-7 rad of ±90°: only θx ± θz is determined; θz is 0."),
+    ]
 
 
-class EulerOut(BaseModel):
+class EulerOut(TypedDict):
     sequence: EulerSequence
     frame: EulerFrame
-    angles: tuple[float, float, float]
-    gimbal_lock: bool = Field(
-        description="The middle angle is within 1e-7 rad of its singular value; the third "
-        "angle is then set to 0."
-    )
+    angles: Floats3
+    gimbal_lock: Annotated[
+        bool,
+        Field(
+            description="The middle angle is within 1e-7 rad of its singular value; the third "
+            "angle is then set to 0."
+        ),
+    ]
 
 
-class AxisAngleOut(BaseModel):
-    axis: tuple[float, float, float] = Field(description="Unit axis; (1, 0, 0) for identity.")
-    angle: float = Field(description="In [0, π] (or [0, 180] in degrees).")
+class AxisAngleOut(TypedDict):
+    axis: Annotated[Floats3, Field(description="Unit axis; (1, 0, 0) for identity.")]
+    angle: Annotated[float, Field(description="In [0, π] (or [0, 180] in degrees).")]
 
 
-class RotationOut(BaseModel):
+class RotationOut(TypedDict, total=False):
     """A rotation in the forms requested by ``to``."""
 
-    quaternion: QuaternionOut | None = None
-    matrix: (
-        tuple[tuple[float, float, float], tuple[float, float, float], tuple[float, float, float]]
-        | None
-    ) = Field(None, description="In the response's `vectors` convention.")
-    cardan: CardanOut | None = None
-    euler: EulerOut | None = None
-    axis_angle: AxisAngleOut | None = None
-    rotation_vector: tuple[float, float, float] | None = None
+    quaternion: QuaternionOut
+    matrix: Annotated[Matrix3Out, Field(description="In the response's `vectors` convention.")]
+    cardan: CardanOut
+    euler: EulerOut
+    axis_angle: AxisAngleOut
+    rotation_vector: Floats3
 
 
-class ConventionsOut(BaseModel):
+class EulerSpecOut(TypedDict):
+    sequence: EulerSequence
+    frame: EulerFrame
+
+
+class ConventionsOut(TypedDict):
     """The conventions this response was computed in."""
 
     preset: Preset
@@ -240,7 +335,7 @@ class ConventionsOut(BaseModel):
     handedness: Handedness
     output_handedness: Handedness
     unit: Unit
-    euler: EulerSpec
+    euler: EulerSpecOut
 
 
 class HealthResponse(BaseModel):

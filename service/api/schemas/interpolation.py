@@ -2,27 +2,32 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Annotated, Literal, NotRequired, Self
 
-from pydantic import BaseModel, ConfigDict, Field
+import numpy as np
+from pydantic import Field, model_validator
+from typing_extensions import TypedDict
 
+from ...core import interpolation
 from .common import (
     WHOLE,
     CompositionFrame,
     ConventionsOut,
+    FastList,
     FiniteFloat,
+    Floats3,
+    PointsIn,
+    PointsOut,
     RotationIn,
     RotationOut,
     RotationRequest,
     Strict,
-    Vec3,
     _no_default,
+    exactly_one,
+    one_of,
 )
 
 SlerpPath = Literal["shortest", "direct"]
-SlerpMethod = Literal["slerp", "nlerp", "cardan_lerp"]
-KeyframeMethod = Literal["slerp", "nlerp", "spline", "cardan_lerp"]
-Extrapolation = Literal["error", "clamp", "extrapolate"]
 
 METHODS_DOC = (
     "'slerp': constant angular rate about one axis, equal steps in time give equal angles. "
@@ -40,13 +45,8 @@ EXTRAPOLATION_DOC = (
 )
 
 
-def _one_of(first: str, second: str) -> ConfigDict:
-    """A request that needs exactly one of two fields, as the JSON schema says it."""
-    return ConfigDict(json_schema_extra={"oneOf": [{"required": [first]}, {"required": [second]}]})
-
-
 class SlerpRequest(RotationRequest):
-    model_config = _one_of("frames", "times")
+    model_config = one_of("frames", "times")
 
     start: RotationIn
     end: RotationIn
@@ -55,22 +55,27 @@ class SlerpRequest(RotationRequest):
         description="Number of equally spaced frames, both ends included. Give this or `times`.",
         json_schema_extra=_no_default,
     )
-    times: list[FiniteFloat] = Field(
+    times: FastList[FiniteFloat] = Field(
         default_factory=list,
         min_length=1,
         description="Fractions to sample at (0 = start, 1 = end). Give this or `frames`.",
     )
-    method: SlerpMethod = Field("slerp", description=METHODS_DOC)
+    method: interpolation.SlerpMethod = Field("slerp", description=METHODS_DOC)
     path: SlerpPath = Field(
         "shortest",
         description="'shortest': the shorter arc (at most half a turn). 'direct': keep the "
         "quaternions' signs as given, which may turn the long way round.",
     )
-    extrapolation: Extrapolation = Field("error", description=EXTRAPOLATION_DOC)
-    points: list[Vec3] = Field(
-        default_factory=list,
+    extrapolation: interpolation.Extrapolation = Field("error", description=EXTRAPOLATION_DOC)
+    points: PointsIn = Field(
+        default_factory=lambda: np.empty((0, 3)),
         description="If given, every frame also carries these points rotated by its rotation.",
     )
+
+    @model_validator(mode="after")
+    def _frames_or_times(self) -> Self:
+        exactly_one(self, "frames", "times")
+        return self
 
 
 class KeyIn(Strict):
@@ -79,10 +84,12 @@ class KeyIn(Strict):
 
 
 class KeyframesRequest(RotationRequest):
-    model_config = _one_of("times", "frame_rate")
+    model_config = one_of("times", "frame_rate")
 
-    keys: list[KeyIn] = Field(min_length=2, description="At least two, strictly increasing times.")
-    times: list[FiniteFloat] = Field(
+    keys: FastList[KeyIn] = Field(
+        min_length=2, description="At least two, strictly increasing times."
+    )
+    times: FastList[FiniteFloat] = Field(
         default_factory=list,
         min_length=1,
         description="Times to sample at, in the keys' time unit. Give this or `frame_rate`.",
@@ -94,53 +101,68 @@ class KeyframesRequest(RotationRequest):
         "Give this or `times`.",
         json_schema_extra=_no_default,
     )
-    method: KeyframeMethod = Field(
+    method: interpolation.Method = Field(
         "slerp",
         description=METHODS_DOC + " 'spline': C2 cubic spline in rotation-vector space "
         "(scipy's RotationSpline): angular velocity and acceleration continuous at the keys.",
     )
-    extrapolation: Extrapolation = Field("error", description=EXTRAPOLATION_DOC)
+    extrapolation: interpolation.Extrapolation = Field("error", description=EXTRAPOLATION_DOC)
     angular_velocity_frame: CompositionFrame = Field(
         "world",
         description="Frame of the reported angular velocity: 'world' (fixed axes) or 'body' "
         "(the rotating body's own axes).",
     )
 
+    @model_validator(mode="after")
+    def _times_or_rate(self) -> Self:
+        exactly_one(self, "times", "frame_rate")
+        return self
+
 
 # --- responses ----------------------------------------------------------------------------
 
 
-class SlerpFrame(BaseModel):
+class SlerpFrame(TypedDict):
     t: float
     rotation: RotationOut
-    angle: float = Field(
-        description="Angle between `start` and this frame's rotation, in [0, π] (or degrees): "
-        "it grows in equal steps for equal steps of t with slerp, not with cardan_lerp."
-    )
-    points: list[tuple[float, float, float]] | None = Field(
-        None, description="The request's points rotated by this frame (if points were given)."
-    )
+    angle: Annotated[
+        float,
+        Field(
+            description="Angle between `start` and this frame's rotation, in [0, π] (or "
+            "degrees): it grows in equal steps for equal steps of t with slerp, not with "
+            "cardan_lerp."
+        ),
+    ]
+    points: NotRequired[
+        Annotated[
+            PointsOut,
+            Field(description="The request's points rotated by this frame (if points were given)."),
+        ]
+    ]
 
 
-class SlerpResponse(BaseModel):
+class SlerpResponse(TypedDict):
     frames: list[SlerpFrame]
-    method: SlerpMethod
+    method: interpolation.SlerpMethod
     path: SlerpPath
-    extrapolation: Extrapolation
+    extrapolation: interpolation.Extrapolation
     conventions: ConventionsOut
 
 
-class KeyFrameOut(BaseModel):
+class KeyFrameOut(TypedDict):
     time: float
     rotation: RotationOut
-    angular_velocity: tuple[float, float, float] = Field(
-        description="In `angular_velocity_frame`, in the request's angle unit per unit of time."
-    )
+    angular_velocity: Annotated[
+        Floats3,
+        Field(
+            description="In `angular_velocity_frame`, in the request's angle unit per unit of time."
+        ),
+    ]
 
 
-class KeyframesResponse(BaseModel):
+class KeyframesResponse(TypedDict):
     frames: list[KeyFrameOut]
-    method: KeyframeMethod
-    extrapolation: Extrapolation
+    method: interpolation.Method
+    extrapolation: interpolation.Extrapolation
     angular_velocity_frame: CompositionFrame
     conventions: ConventionsOut

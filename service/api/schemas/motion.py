@@ -2,34 +2,34 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, NotRequired
 
-from pydantic import BaseModel, Discriminator, Field, Tag
+from pydantic import Discriminator, Field, PlainValidator, Tag, WithJsonSchema
+from typing_extensions import TypedDict
 
+from ...core import Array, motion
 from .common import (
+    IDENTITY,
     WHOLE,
-    CardanIn,
     CompositionFrame,
     ConventionsIn,
     ConventionsOut,
+    FastList,
     FiniteFloat,
+    Floats3,
     Mat3,
+    Matrix4Out,
     OutputForm,
+    PointsIn,
     RotationIn,
     RotationOut,
     RotationRequest,
     Strict,
     Vec3,
+    _array,
+    numbers,
 )
 
-Method = Literal["quaternion", "matrix"]
-Floats3 = tuple[float, float, float]
-Floats4x4 = tuple[
-    tuple[float, float, float, float],
-    tuple[float, float, float, float],
-    tuple[float, float, float, float],
-    tuple[float, float, float, float],
-]
 PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 Count = Annotated[int, Field(ge=0), WHOLE]
 Every = Annotated[
@@ -41,8 +41,6 @@ Every = Annotated[
     ),
     WHOLE,
 ]
-
-IDENTITY = CardanIn(type="cardan", angles=(0.0, 0.0, 0.0))
 
 
 # --- requests ---------------------------------------------------------------------------------
@@ -59,14 +57,14 @@ class TrajectoryStep(Strict):
 
 
 class TrajectoryRequest(ConventionsIn):
-    points: list[Vec3] = Field(description="Points (x, y, z) in the input handedness.")
-    steps: list[TrajectoryStep] = Field(min_length=1, description="Applied in order.")
-    method: Method = Field(
+    points: PointsIn = Field(description="Points (x, y, z) in the input handedness.")
+    steps: FastList[TrajectoryStep] = Field(min_length=1, description="Applied in order.")
+    method: motion.Method = Field(
         "quaternion",
         description="'quaternion': v' = q v q̄ (the document's source code 1); 'matrix': "
         "v' = v M with the arbitrary-axis matrix (source code 2). Both give the same frames.",
     )
-    to: list[OutputForm] = Field(
+    to: FastList[OutputForm] = Field(
         default_factory=list,
         description="Also return the accumulated rotation of every frame in these forms "
         "(default: none).",
@@ -120,7 +118,7 @@ class IntegrateRequest(IntegrateBase):
 
 
 class IntegrateSegmentsRequest(IntegrateBase):
-    segments: list[Segment] = Field(
+    segments: FastList[Segment] = Field(
         min_length=1, description="Piecewise-constant angular velocity, in order."
     )
 
@@ -170,70 +168,106 @@ class RigidBodyRequest(RotationRequest):
 
 # --- responses --------------------------------------------------------------------------------
 
+#: (frames, points, 3), encoded as nested lists
+FramesOut = Annotated[
+    Array,
+    PlainValidator(_array),
+    WithJsonSchema({"type": "array", "items": {"type": "array", "items": numbers(3)}}),
+]
 
-class TrajectoryResponse(BaseModel):
-    frames: list[list[Floats3]] = Field(
-        description="1 + sum(repeat) frames: the input points, then the points after every "
-        "single application, in the output handedness."
-    )
-    rotations: list[RotationOut] | None = Field(
-        None, description="The accumulated rotation of each frame (only when `to` is given)."
-    )
-    method: Method
-    step_frames: list[CompositionFrame] = Field(description="The frame each step turned about.")
+
+class TrajectoryResponse(TypedDict):
+    frames: Annotated[
+        FramesOut,
+        Field(
+            description="1 + sum(repeat) frames: the input points, then the points after every "
+            "single application, in the output handedness."
+        ),
+    ]
+    rotations: NotRequired[
+        Annotated[
+            list[RotationOut],
+            Field(description="The accumulated rotation of each frame (only when `to` is given)."),
+        ]
+    ]
+    method: motion.Method
+    step_frames: Annotated[
+        list[CompositionFrame], Field(description="The frame each step turned about.")
+    ]
     conventions: ConventionsOut
 
 
-class MotionFrame(BaseModel):
+class MotionFrame(TypedDict):
     position: Floats3
     rotation: RotationOut
-    matrix: Floats4x4 = Field(
-        description="Model matrix M = MR MP: translation in the last row in row convention "
-        "(m[3][0..2], as the DX Library), in the last column in column convention."
-    )
+    matrix: Annotated[
+        Matrix4Out,
+        Field(
+            description="Model matrix M = MR MP: translation in the last row in row convention "
+            "(m[3][0..2], as the DX Library), in the last column in column convention."
+        ),
+    ]
 
 
-class MotionResponse(BaseModel):
-    frames: list[MotionFrame] = Field(description="steps + 1 frames; frame 0 is the initial pose.")
+class MotionResponse(TypedDict):
+    frames: Annotated[
+        list[MotionFrame], Field(description="steps + 1 frames; frame 0 is the initial pose.")
+    ]
     frame: CompositionFrame
     conventions: ConventionsOut
 
 
-class OrientationFrame(BaseModel):
+class OrientationFrame(TypedDict):
     t: float
     rotation: RotationOut
 
 
-class IntegrateResponse(BaseModel):
-    frames: list[OrientationFrame] = Field(description="At t = 0, dt, 2 dt, ...")
+class IntegrateResponse(TypedDict):
+    frames: Annotated[list[OrientationFrame], Field(description="At t = 0, dt, 2 dt, ...")]
     frame: CompositionFrame
     conventions: ConventionsOut
 
 
-class RigidBodyFrame(BaseModel):
+class RigidBodyFrame(TypedDict):
     t: float
-    rotation: RotationOut = Field(description="Orientation, body -> world.")
-    omega_body: Floats3 = Field(description="Angular velocity in body components.")
-    omega_world: Floats3 = Field(description="Angular velocity in world components.")
-    angular_momentum: Floats3 = Field(
-        description="L = I ω in world components (conserved), inertia units x the request's "
-        "angle unit per time."
-    )
-    energy: float = Field(description="Kinetic energy ½ ω·Iω, with ω in radians per time.")
+    rotation: Annotated[RotationOut, Field(description="Orientation, body -> world.")]
+    omega_body: Annotated[Floats3, Field(description="Angular velocity in body components.")]
+    omega_world: Annotated[Floats3, Field(description="Angular velocity in world components.")]
+    angular_momentum: Annotated[
+        Floats3,
+        Field(
+            description="L = I ω in world components (conserved), inertia units x the "
+            "request's angle unit per time."
+        ),
+    ]
+    energy: Annotated[
+        float, Field(description="Kinetic energy ½ ω·Iω, with ω in radians per time.")
+    ]
 
 
-class Drift(BaseModel):
-    angular_momentum: float = Field(description="max |L(t) − L(0)| / |L(0)| over all steps.")
-    energy: float = Field(description="max |E(t) − E(0)| / E(0) over all steps.")
+class Drift(TypedDict):
+    angular_momentum: Annotated[
+        float, Field(description="max |L(t) − L(0)| / |L(0)| over all steps.")
+    ]
+    energy: Annotated[float, Field(description="max |E(t) − E(0)| / E(0) over all steps.")]
 
 
-class RigidBodyResponse(BaseModel):
+class RigidBodyResponse(TypedDict):
     frames: list[RigidBodyFrame]
-    principal_moments: Floats3 = Field(
-        description="The moments as given, or the eigenvalues of the tensor (ascending)."
-    )
-    principal_axes: tuple[Floats3, Floats3, Floats3] = Field(
-        description="Unit principal axes (rows, matching principal_moments) in body components."
-    )
-    drift: Drift = Field(description="How well the integrator kept the conserved quantities.")
+    principal_moments: Annotated[
+        Floats3,
+        Field(description="The moments as given, or the eigenvalues of the tensor (ascending)."),
+    ]
+    principal_axes: Annotated[
+        list[Floats3],
+        Field(
+            min_length=3,
+            max_length=3,
+            description="Unit principal axes (rows, matching principal_moments) in body "
+            "components.",
+        ),
+    ]
+    drift: Annotated[
+        Drift, Field(description="How well the integrator kept the conserved quantities.")
+    ]
     conventions: ConventionsOut

@@ -2,46 +2,60 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Any
+from typing import Annotated, Self
 
-from pydantic import BaseModel, Discriminator, Field, Tag
+from pydantic import Field, model_validator
+from typing_extensions import TypedDict
 
 from .common import (
+    IDENTITY,
     CompositionFrame,
     ConventionsIn,
     ConventionsOut,
+    FastList,
+    PointsIn,
+    PointsOut,
     RotationIn,
     RotationOut,
     RotationRequest,
-    Vec3,
+    _no_default,
+    exactly_one,
+    one_of,
 )
 
 
 class ConvertRequest(RotationRequest):
-    rotation: RotationIn
+    """One rotation (``rotation``) or a batch (``rotations``). One model with two alternative
+    fields rather than a union of two models: a union decided by a function would hand that
+    function the whole body as Python objects (35 % of the time of a 5,000-rotation batch)."""
 
+    model_config = one_of("rotation", "rotations")
 
-class ConvertBatchRequest(RotationRequest):
-    rotations: list[RotationIn] = Field(min_length=1)
+    rotation: RotationIn = Field(
+        default_factory=lambda: IDENTITY,
+        description="One rotation; the answer has `rotation`. Give this or `rotations`.",
+        json_schema_extra=_no_default,
+    )
+    rotations: FastList[RotationIn] = Field(
+        default_factory=list,
+        min_length=1,
+        description="A batch; the answer has `rotations`, in the same order. Give this or "
+        "`rotation`.",
+    )
 
-
-def _convert_shape(value: Any) -> str:
-    return "batch" if isinstance(value, dict) and "rotations" in value else "single"
-
-
-ConvertBody = Annotated[
-    Annotated[ConvertRequest, Tag("single")] | Annotated[ConvertBatchRequest, Tag("batch")],
-    Discriminator(_convert_shape),
-]
+    @model_validator(mode="after")
+    def _rotation_or_rotations(self) -> Self:
+        exactly_one(self, "rotation", "rotations")
+        return self
 
 
 class RotateRequest(ConventionsIn):
     rotation: RotationIn
-    points: list[Vec3] = Field(description="Points (x, y, z) in the input handedness.")
+    points: PointsIn = Field(description="Points (x, y, z) in the input handedness.")
 
 
 class ComposeRequest(RotationRequest):
-    rotations: list[RotationIn] = Field(min_length=1, description="In application order.")
+    rotations: FastList[RotationIn] = Field(min_length=1, description="In application order.")
     frame: CompositionFrame = Field(
         "world",
         description="'world': each rotation turns about the fixed axes (r1 first, then r2 about "
@@ -63,31 +77,31 @@ class RelativeRequest(RotationRequest):
 # --- responses ----------------------------------------------------------------------------
 
 
-class ConvertResponse(BaseModel):
+class ConvertResponse(TypedDict):
     rotation: RotationOut
     conventions: ConventionsOut
 
 
-class ConvertBatchResponse(BaseModel):
+class ConvertBatchResponse(TypedDict):
     rotations: list[RotationOut]
     conventions: ConventionsOut
 
 
-class RotateResponse(BaseModel):
-    points: list[tuple[float, float, float]] = Field(
-        description="Rotated points in the output handedness."
-    )
+class RotateResponse(TypedDict):
+    points: Annotated[PointsOut, Field(description="Rotated points in the output handedness.")]
     conventions: ConventionsOut
 
 
-class ComposeResponse(BaseModel):
+class ComposeResponse(TypedDict):
     rotation: RotationOut
     frame: CompositionFrame
     conventions: ConventionsOut
 
 
-class RelativeResponse(BaseModel):
+class RelativeResponse(TypedDict):
     rotation: RotationOut
-    angle: float = Field(description="Angle of the relative rotation, in [0, π] (or degrees).")
+    angle: Annotated[
+        float, Field(description="Angle of the relative rotation, in [0, π] (or degrees).")
+    ]
     frame: CompositionFrame
     conventions: ConventionsOut

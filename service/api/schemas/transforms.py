@@ -4,12 +4,19 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, Field
+from pydantic import Field
+from typing_extensions import TypedDict
 
+from ...core import transform
 from .common import (
     ConventionsIn,
     ConventionsOut,
+    FastList,
     FiniteFloat,
+    Floats3,
+    Matrix4Out,
+    PointsIn,
+    PointsOut,
     RotationIn,
     RotationOut,
     RotationRequest,
@@ -19,13 +26,6 @@ from .common import (
 
 Vec4 = tuple[FiniteFloat, FiniteFloat, FiniteFloat, FiniteFloat]
 Mat4 = tuple[Vec4, Vec4, Vec4, Vec4]
-Mat4Out = tuple[
-    tuple[float, float, float, float],
-    tuple[float, float, float, float],
-    tuple[float, float, float, float],
-    tuple[float, float, float, float],
-]
-ReflectionPolicy = Literal["error", "negate_x", "negate_y", "negate_z"]
 
 MATRIX_DOC = (
     "4x4 affine matrix in the request's `vectors` convention: in row convention "
@@ -66,7 +66,7 @@ class TransformRequest(ConventionsIn, TransformParts):
 
 class DecomposeRequest(RotationRequest):
     matrix: Mat4 = Field(description=MATRIX_DOC)
-    reflection: ReflectionPolicy = Field(
+    reflection: transform.Reflection = Field(
         "error",
         description="A matrix with a reflection (determinant < 0) does not say which axis is "
         "mirrored: 'error' (default) rejects it; 'negate_x' (or y, z) reports that axis's "
@@ -76,11 +76,11 @@ class DecomposeRequest(RotationRequest):
 
 class ApplyRequest(ConventionsIn):
     transform: TransformIn
-    points: list[Vec3] = Field(description="Points (x, y, z) in the input handedness.")
+    points: PointsIn = Field(description="Points (x, y, z) in the input handedness.")
 
 
 class ComposeTransformsRequest(ConventionsIn):
-    transforms: list[TransformIn] = Field(
+    transforms: FastList[TransformIn] = Field(
         min_length=1, description="In application order: the first one is applied first."
     )
 
@@ -92,26 +92,28 @@ class InverseRequest(ConventionsIn):
 # --- responses ----------------------------------------------------------------------------
 
 
-class MatrixResponse(BaseModel):
-    matrix: Mat4Out = Field(
-        description="In the response's `vectors` convention (translation in the last row for "
-        "row vectors, last column for column vectors) and output handedness."
-    )
+class MatrixResponse(TypedDict):
+    matrix: Annotated[
+        Matrix4Out,
+        Field(
+            description="In the response's `vectors` convention (translation in the last row "
+            "for row vectors, last column for column vectors) and output handedness."
+        ),
+    ]
     conventions: ConventionsOut
 
 
-class DecomposeResponse(BaseModel):
-    scale: tuple[float, float, float] = Field(
-        description="Lengths of the matrix's axes; one is negative only for a reflection."
-    )
+class DecomposeResponse(TypedDict):
+    scale: Annotated[
+        Floats3,
+        Field(description="Lengths of the matrix's axes; one is negative only for a reflection."),
+    ]
     rotation: RotationOut
-    translation: tuple[float, float, float]
-    reflection: bool = Field(description="The matrix had a reflection (determinant < 0).")
+    translation: Floats3
+    reflection: Annotated[bool, Field(description="The matrix had a reflection (det < 0).")]
     conventions: ConventionsOut
 
 
-class ApplyResponse(BaseModel):
-    points: list[tuple[float, float, float]] = Field(
-        description="Transformed points in the output handedness."
-    )
+class ApplyResponse(TypedDict):
+    points: Annotated[PointsOut, Field(description="Transformed points in the output handedness.")]
     conventions: ConventionsOut
