@@ -1,19 +1,61 @@
-"""App factories for the HTTP benchmarks: the real app plus a bare hello-world route."""
+"""App factories for the HTTP benchmarks: the real app plus reference routes on the same stack."""
 
 from __future__ import annotations
 
-from fastapi import FastAPI
+import numpy as np
+from fastapi import FastAPI, Request
 from fastapi.responses import Response
+from pydantic import BaseModel
 
 from service.main import create_app
 
 
-def with_hello() -> FastAPI:
-    """The service with ``GET /bench/hello``: the cheapest route through the same stack."""
+class CardanPoints(BaseModel):
+    """What a straightforward FastAPI service would declare for "rotate these points"."""
+
+    angles: tuple[float, float, float]
+    points: list[tuple[float, float, float]]
+
+
+def _cardan_row_matrix(ax: float, ay: float, az: float) -> np.ndarray:
+    """v' = v Rx Ry Rz (the service's default Cardan convention), written out with NumPy."""
+    cx, sx, cy, sy, cz, sz = np.cos(ax), np.sin(ax), np.cos(ay), np.sin(ay), np.cos(az), np.sin(az)
+    Rx = np.array([[1, 0, 0], [0, cx, sx], [0, -sx, cx]])
+    Ry = np.array([[cy, 0, -sy], [0, 1, 0], [sy, 0, cy]])
+    Rz = np.array([[cz, sz, 0], [-sz, cz, 0], [0, 0, 1]])
+    result: np.ndarray = Rx @ Ry @ Rz
+    return result
+
+
+def with_references() -> FastAPI:
+    """The service with two reference routes behind the same middleware:
+
+    - ``GET /bench/hello``: the cheapest route through the stack;
+    - ``POST /bench/post`` and ``POST /bench/echo``: a POST route that reads its body and
+      answers nothing, or the body itself: what any POST costs on this stack (uvicorn reading
+      a body, and writing a large answer), the ceiling for the operations' ratios;
+    - ``POST /bench/reference/rotate``: the same work as /v1/rotate with Cardan angles, written
+      the default FastAPI way (a ``def`` handler, so FastAPI runs it in its thread pool; pydantic
+      lists; NumPy; a dict answered through FastAPI's default JSON response).
+    """
     app = create_app()
 
     @app.get("/bench/hello", include_in_schema=False)
     async def hello() -> Response:
         return Response(b'{"hello":"world"}', media_type="application/json")
+
+    @app.post("/bench/post", include_in_schema=False)
+    async def post(request: Request) -> Response:
+        await request.body()
+        return Response(b'{"ok":true}', media_type="application/json")
+
+    @app.post("/bench/echo", include_in_schema=False)
+    async def echo(request: Request) -> Response:
+        return Response(await request.body(), media_type="application/x-npy")
+
+    @app.post("/bench/reference/rotate", include_in_schema=False)
+    def reference_rotate(body: CardanPoints) -> dict[str, list[list[float]]]:
+        R = _cardan_row_matrix(*body.angles)
+        return {"points": (np.array(body.points) @ R).tolist()}
 
     return app

@@ -11,6 +11,11 @@ same run on the same machine. Targets (issue 6) are printed beside the ratios; n
      bare hello-world route on the same server;
    - /v1/rotate with 1e3, 1e5 and 1e6 points as JSON and as binary .npy, against the floor of
      orjson parse + NumPy + orjson dump measured in the same run.
+3. Small requests under wrk, an outside load generator (1 thread, 32 connections; server and
+   wrk on different CPUs where there are two), as requests/s relative to the service's own
+   GET /healthz on the same server (the same middleware), or, for JSON rotate, to the same work
+   written as a default FastAPI handler. Rounds alternate the requests, and each ratio is the
+   median of the per-round ratios, so that a slow moment of the machine hits both sides.
 
 Run: ``./dev bench perf`` (``--quick`` for a smoke run with small sizes and short loads).
 """
@@ -20,10 +25,16 @@ from __future__ import annotations
 import argparse
 import io
 import json
+import os
+import re
+import shutil
 import statistics
+import subprocess
+import tempfile
 import time
 import warnings
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 from urllib.parse import urlencode
 
@@ -107,7 +118,7 @@ def npy(a: np.ndarray) -> bytes:
 def http_rows(port: int, sizes: list[int], seconds: float) -> list[Row]:
     rows: list[Row] = []
     rotation = {"type": "cardan", "angles": [0.1, 0.2, 0.3]}
-    with server(port, app="bench.apps:with_hello"):
+    with server(port, app="bench.apps:with_references"):
         run_load(port, [get("warm", "/bench/hello")], connections=32, duration=1.0)
         hello, t_hello = run_load(port, [get("hello", "/bench/hello")], connections=32,
                                   duration=seconds)  # fmt: skip
@@ -158,6 +169,128 @@ def http_rows(port: int, sizes: list[int], seconds: float) -> list[Row]:
     return rows
 
 
+# --- wrk -------------------------------------------------------------------------------------
+
+WRK_SCRIPT = """
+wrk.method = os.getenv("METHOD")
+local path = os.getenv("BODY")
+if path ~= "" then
+  local f = io.open(path, "rb"); wrk.body = f:read("*all"); f:close()
+  wrk.headers["Content-Type"] = os.getenv("CTYPE")
+end
+local accept = os.getenv("ACCEPT")
+if accept ~= "" then wrk.headers["Accept"] = accept end
+"""
+
+
+@dataclass(frozen=True)
+class Load:
+    """One kind of request for wrk: what to send, and the ratio it is measured against."""
+
+    name: str
+    path: str
+    body: bytes = b""
+    content_type: str = "application/json"
+    accept: str = ""
+    against: str = "GET /healthz"
+    target: str = ""
+
+
+def wrk_loads(points: np.ndarray) -> list[Load]:
+    rotation = {"type": "cardan", "angles": [0.1, 0.2, 0.3]}
+    query = urlencode({"request": json.dumps({"rotation": rotation})})
+    as_json = orjson.dumps(
+        {"rotation": rotation, "points": points}, option=orjson.OPT_SERIALIZE_NUMPY
+    )
+    reference = orjson.dumps({"angles": rotation["angles"], "points": points},
+                             option=orjson.OPT_SERIALIZE_NUMPY)  # fmt: skip
+    return [
+        Load("GET /healthz", "/healthz", against=""),
+        Load("control: bare POST route, same body", "/bench/post",
+             orjson.dumps({"rotation": rotation, "to": ["quaternion"]})),
+        Load("convert 1 Cardan rotation, all six forms", "/v1/convert",
+             orjson.dumps({"rotation": rotation}), target=">= 0.60"),
+        Load("convert 1 rotation, quaternion only", "/v1/convert",
+             orjson.dumps({"rotation": rotation, "to": ["quaternion"]}), target=">= 0.90"),
+        Load("control: bare POST route echoing the .npy", f"/bench/echo?{query}", npy(points),
+             "application/x-npy", "application/x-npy"),
+        Load(f"rotate {len(points):,} points, .npy in and out", f"/v1/rotate?{query}",
+             npy(points), "application/x-npy", "application/x-npy", target=">= 0.70"),
+        Load("default FastAPI rotate (reference)", "/bench/reference/rotate", reference,
+             against=""),
+        Load(f"rotate {len(points):,} points, JSON", "/v1/rotate", as_json,
+             against="default FastAPI rotate (reference)", target=">= 5x"),
+    ]  # fmt: skip
+
+
+def run_wrk(port: int, load: Load, seconds: float, folder: str, cpus: set[int] | None) -> float:
+    """Requests/s of one wrk run; every answer must be a 2xx (else the figure is worthless)."""
+    body = ""
+    if load.body:
+        body = os.path.join(folder, re.sub(r"\W+", "_", load.name))
+        with open(body, "wb") as f:
+            f.write(load.body)
+    env = {**os.environ, "METHOD": "POST" if load.body else "GET", "BODY": body,
+           "CTYPE": load.content_type, "ACCEPT": load.accept}  # fmt: skip
+    script = os.path.join(folder, "load.lua")
+    command = ["wrk", "-t1", "-c32", f"-d{seconds:g}s", "-s", script,
+               f"http://127.0.0.1:{port}{load.path}"]  # fmt: skip
+
+    def pin() -> None:
+        if cpus:
+            os.sched_setaffinity(0, cpus)
+
+    run = subprocess.run(command, env=env, capture_output=True, text=True, check=True,
+                         preexec_fn=pin)  # fmt: skip
+    if "Non-2xx" in run.stdout or "Socket errors" in run.stdout:
+        raise RuntimeError(f"{load.name}: wrk saw failed requests:\n{run.stdout}")
+    found = re.search(r"Requests/sec:\s+([0-9.]+)", run.stdout)
+    if not found:
+        raise RuntimeError(f"no figure from wrk:\n{run.stdout}")
+    return float(found[1])
+
+
+def wrk_table(port: int, seconds: float, rounds: int) -> list[tuple[Load, float, float]]:
+    """(load, median requests/s, median ratio to its reference) for every load."""
+    loads = wrk_loads(np.random.default_rng(2).normal(size=(1000, 3)))
+    cpus = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else []
+    server_cpus, wrk_cpus = ({cpus[0]}, set(cpus[1:])) if len(cpus) > 1 else (None, None)
+    rates: dict[str, list[float]] = {load.name: [] for load in loads}
+    with (
+        tempfile.TemporaryDirectory() as folder,
+        server(port, app="bench.apps:with_references") as proc,
+    ):
+        with open(os.path.join(folder, "load.lua"), "w") as f:
+            f.write(WRK_SCRIPT)
+        if server_cpus:
+            os.sched_setaffinity(proc.pid, server_cpus)
+        for load in loads:  # warm up, and check that each answers 200
+            run_wrk(port, load, 1, folder, wrk_cpus)
+        for _ in range(rounds):
+            for load in loads:
+                rates[load.name].append(run_wrk(port, load, seconds, folder, wrk_cpus))
+    table = []
+    for load in loads:
+        ratio = float("nan")
+        if load.against:
+            ratio = statistics.median(
+                ours / ref for ours, ref in zip(rates[load.name], rates[load.against], strict=True)
+            )
+        table.append((load, statistics.median(rates[load.name]), ratio))
+    return table
+
+
+def print_wrk_table(table: list[tuple[Load, float, float]], rounds: int, seconds: float) -> None:
+    print(f"\nSmall requests under wrk (1 thread, 32 connections, 1 worker; median of {rounds} "
+          f"alternating rounds of {seconds:g} s)")  # fmt: skip
+    print(f"{'request':<45} {'req/s':>8}  {'ratio':>6}  {'of':<36} target")
+    print("(the controls are routes that read the body and do no work: what a POST, or a POST")
+    print(" with a 24 KB body and answer, costs on this stack, the ceiling for those below them)")
+    for load, rate, ratio in table:
+        shown = f"{ratio:6.2f}" if ratio == ratio else "      "
+        print(f"{load.name:<45} {rate:>8,.0f}  {shown}  {load.against:<36} {load.target}")
+
+
 def print_table(title: str, rows: list[Row], unit: str = "ms") -> None:
     print(f"\n{title}")
     print(f"{'measurement':<40} {'N':>6} {'ours':>12} {'reference':>12} {'ratio':>7}  target")
@@ -171,7 +304,12 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--quick", action="store_true", help="small sizes, short loads (smoke)")
     parser.add_argument("--port", type=int, default=18941)
     parser.add_argument("--skip-http", action="store_true")
+    parser.add_argument("--rounds", type=int, default=5, help="wrk rounds (default 5)")
+    parser.add_argument("--wrk-only", action="store_true", help="only the wrk table")
     args = parser.parse_args(argv)
+    if args.wrk_only:
+        print_wrk_table(wrk_table(args.port + 1, 3.0, args.rounds), args.rounds, 3.0)
+        return
     core_sizes = [1, 1000] if args.quick else [1, 1000, 1_000_000]
     http_sizes = [1000, 10_000] if args.quick else [1000, 100_000, 1_000_000]
     print_table("Core vs scipy (median seconds per call; ratio = ours / scipy)",
@@ -182,6 +320,11 @@ def main(argv: list[str] | None = None) -> None:
         for name, _, ours, ref, _ in rows[:2]:
             print(f"  {name.split(':')[0]}: {1 / ours:,.0f} req/s vs hello-world "
                   f"{1 / ref:,.0f} req/s = {ref / ours:.0%} of hello-world")  # fmt: skip
+        if shutil.which("wrk"):
+            rounds, seconds = (1, 1.0) if args.quick else (args.rounds, 3.0)
+            print_wrk_table(wrk_table(args.port + 1, seconds, rounds), rounds, seconds)
+        else:
+            print("\nwrk not found (Debian package wrk): the outside-load table is left out")
 
 
 if __name__ == "__main__":

@@ -50,7 +50,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.include_router(meta.router)
     for family in (rotations, motion, transforms, interpolation):
         app.include_router(family.router)
-    app.include_router(meta.problems)
+    app.include_router(meta.late)
     if settings.metrics_enabled:
         app.include_router(observability.router)
     openapi.install(app)

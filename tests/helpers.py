@@ -66,7 +66,7 @@ def post_ok(client: Any, path: str, body: dict[str, Any]) -> dict[str, Any]:
 
 
 # The z mirror between left- and right-handed coordinates, written from its definition
-# (docs/conventions.md, "Coordinate systems"), independently of the service's code.
+# (docs/conventions.md §1), independently of the service's code.
 MIRROR_Z = np.diag([1.0, 1.0, -1.0])
 
 

@@ -93,10 +93,10 @@ def non_finite_result() -> ApiError:
 
 def clean(values: Array) -> Array:
     """``values`` as they may leave: finite (else 422 non-finite-result) and with -0.0 turned
-    into 0.0 (``+ 0.0``; in place when the array is large, since it is ours)."""
+    into 0.0 (``+ 0.0``, in place when the array owns its data: results are fresh arrays)."""
     if not np.isfinite(values).all():
         raise non_finite_result()
-    if values.size > 4096 and values.flags.writeable and values.flags.owndata:
+    if values.flags.owndata and values.flags.writeable:
         values += 0.0
         return values
     result: Array = values + 0.0
@@ -331,13 +331,17 @@ class Conventions:
             if self.vectors == "row":
                 M = cast(single.Matrix, tuple(zip(*M, strict=True)))
             out["matrix"] = [[v + 0.0 for v in row] for row in M]
+        extracted: dict[tuple[str, str], dict[str, Any]] = {}
         for form, sequence, frame in (
             ("cardan", "xyz", "extrinsic"),
             ("euler", self.euler_sequence, self.euler_frame),
         ):
             if form in forms:
-                angles, lock = single.to_euler(qc, sequence, frame)
-                value = {"angles": [self.angle_out(a) for a in angles], "gimbal_lock": lock}
+                if (sequence, frame) not in extracted:  # the Cardan angles are Euler xyz extrinsic
+                    angles, lock = single.to_euler(qc, sequence, frame)
+                    angles_out = [self.angle_out(a) for a in angles]
+                    extracted[sequence, frame] = {"angles": angles_out, "gimbal_lock": lock}
+                value = extracted[sequence, frame]
                 out[form] = (
                     {"sequence": sequence, "frame": frame, **value} if form == "euler" else value
                 )

@@ -12,6 +12,7 @@ import asyncio
 import hmac
 import time
 from collections.abc import Awaitable, Callable
+from typing import Any
 
 from fastapi import FastAPI
 from starlette.datastructures import Headers
@@ -111,16 +112,37 @@ class BodyLimits:
     lying) body is counted as it arrives and refused as soon as it passes the limit. A client
     that takes longer than ``timeout`` seconds to send its whole body gets 408, so a slow sender
     cannot hold a request slot forever.
+
+    The time limit is kept by one watchdog per worker rather than a timer per read: a body that
+    has already arrived (the common case) then costs a dictionary entry, not the ~4 µs of an
+    ``asyncio.timeout`` (a twentieth of a small request). The watchdog runs only while some
+    request is reading, every ``timeout / 10`` seconds (at most 1 s), and cancels the reads that
+    are past their deadline; those become 408 problems.
     """
 
     def __init__(self, app: ASGIApp, max_bytes: int, timeout: float) -> None:
         self.app = app
         self.max_bytes = max_bytes
         self.timeout = timeout
+        self.period = min(timeout / 10, 1.0)
+        self.reading: dict[asyncio.Task[Any], float] = {}  # task -> deadline
+        self.expired: set[asyncio.Task[Any]] = set()
+        self.watchdog: asyncio.TimerHandle | None = None
 
     def _too_large(self, size: str) -> ApiError:
         msg = f"the request body ({size}) exceeds the limit of {self.max_bytes} bytes"
         return ApiError("body-too-large", msg, [item(("body",), msg, "body_too_large")])
+
+    def _watch(self) -> None:
+        now = time.monotonic()
+        for task, deadline in list(self.reading.items()):
+            if now >= deadline:
+                del self.reading[task]
+                self.expired.add(task)
+                task.cancel()
+        self.watchdog = None
+        if self.reading:
+            self.watchdog = asyncio.get_running_loop().call_later(self.period, self._watch)
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] != "http":
@@ -138,17 +160,26 @@ class BodyLimits:
 
         async def limited_receive() -> Message:
             nonlocal received, deadline
-            now = time.monotonic()
             if deadline is None:
-                deadline = now + self.timeout
+                deadline = time.monotonic() + self.timeout
+            task = asyncio.current_task()
+            assert task is not None
+            self.reading[task] = deadline
+            if self.watchdog is None:
+                self.watchdog = asyncio.get_running_loop().call_later(self.period, self._watch)
             try:
-                async with asyncio.timeout(max(deadline - now, 0.0)):
-                    message = await receive()
-            except TimeoutError:
+                message = await receive()
+            except asyncio.CancelledError:
+                if task not in self.expired:
+                    raise
+                self.expired.discard(task)
+                task.uncancel()
                 msg = f"the request body was not received within {self.timeout:g} s"
                 raise ApiError(
                     "request-timeout", msg, [item(("body",), msg, "request_timeout")]
                 ) from None
+            finally:
+                self.reading.pop(task, None)
             if message["type"] == "http.request":
                 received += len(message.get("body", b""))
                 if received > self.max_bytes:

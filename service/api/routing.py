@@ -37,15 +37,18 @@ import copy
 from collections.abc import Callable, Coroutine
 from dataclasses import dataclass
 from typing import Annotated, Any, TypeVar
+from urllib.parse import unquote_plus
 
 import numpy as np
 import orjson
 from fastapi import Depends, Request
 from fastapi.responses import Response
 from fastapi.routing import APIRoute
-from pydantic import BaseModel, TypeAdapter, ValidationError, create_model
+from pydantic import BaseModel, Field, TypeAdapter, ValidationError, create_model
 from starlette.concurrency import run_in_threadpool
 from starlette.requests import ClientDisconnect
+from starlette.routing import Match
+from starlette.types import Scope
 
 from ..config import Settings
 from ..core import Array, RotationError
@@ -128,6 +131,41 @@ def _is_json(media: str) -> bool:
     )
 
 
+def query_value(scope: Scope, name: str) -> str | None:
+    """The last value of query parameter ``name``, as Starlette's ``query_params`` would give
+    it, without building them all."""
+    found = None
+    for part in scope["query_string"].decode("latin-1").split("&"):
+        key, _, value = part.partition("=")
+        if unquote_plus(key) == name:
+            found = _unquote(value)
+    return found
+
+
+def _unquote(value: str) -> str:
+    """``urllib.parse.unquote_plus``, with the %XX escapes decoded at C speed by the
+    ``unicode_escape`` codec: the pure-Python original costs ~10 µs for a JSON ``request``
+    (every brace and quote is an escape), a tenth of a small binary request. Anything unusual
+    (a stray %, bytes that are not UTF-8) goes to the original, which tolerates them."""
+    if "%" not in value:
+        return value.replace("+", " ")
+    escaped = value.replace("\\", "\\\\").replace("%", "\\x").replace("+", " ")
+    try:
+        raw = escaped.encode("latin-1").decode("unicode_escape").encode("latin-1")
+        return raw.decode("utf-8")
+    except (UnicodeDecodeError, UnicodeEncodeError):
+        return unquote_plus(value)
+
+
+def header(scope: Scope, name: bytes) -> str:
+    """The first value of request header ``name`` (lowercase), or ""."""
+    for key, value in scope["headers"]:
+        if key == name:
+            decoded: str = value.decode("latin-1")
+            return decoded
+    return ""
+
+
 async def read_body(request: Request) -> bytes:
     """The whole request body (Starlette's ``Request.body`` with less bookkeeping)."""
     chunks: list[bytes] = []
@@ -185,8 +223,17 @@ class OperationRoute(APIRoute):
         annotation = (
             Annotated[(info.annotation, *info.metadata)] if info.metadata else info.annotation
         )
-        fields: Any = {binary.field: (annotation, np.empty((0, binary.columns)))}
+        # a factory, not a default: pydantic deep-copies a default array for every request
+        empty = Field(default_factory=lambda: np.empty((0, binary.columns)))
+        fields: Any = {binary.field: (annotation, empty)}
         return create_model(f"{model.__name__}Fields", __base__=model, **fields)
+
+    def matches(self, scope: Scope) -> tuple[Match, Scope]:
+        # Routes are tried in order, and FastAPI's match of an included route costs ~1 µs; a
+        # path without parameters that does not end in ours cannot match, whatever the prefix.
+        if not self.param_convertors and not scope["path"].endswith(self.path_format):
+            return Match.NONE, {}
+        return super().matches(scope)
 
     # --- parsing --------------------------------------------------------------------------
 
@@ -197,14 +244,18 @@ class OperationRoute(APIRoute):
         if not body.strip():
             msg = "the request body is empty; send a JSON object"
             raise ApiError("malformed-json", msg, [item(("body",), msg, "json_invalid")])
-        tokens = body.count(b",") + body.count(b"[") + body.count(b"{")  # C-speed scans
-        if tokens > settings.max_json_tokens:
-            raise limit_exceeded(("body",), "JSON values and containers", tokens,
-                                 settings.max_json_tokens)  # fmt: skip
-        members = body.count(b":")
-        if members > settings.max_json_members:
-            raise limit_exceeded(("body",), "JSON object members", members,
-                                 settings.max_json_members)  # fmt: skip
+        # A count can only exceed its limit in a body longer than the limit, so small bodies
+        # skip the scans (each pass over 64 KB costs ~40 µs).
+        if len(body) > settings.max_json_tokens:
+            tokens = body.count(b",") + body.count(b"[") + body.count(b"{")
+            if tokens > settings.max_json_tokens:
+                raise limit_exceeded(("body",), "JSON values and containers", tokens,
+                                     settings.max_json_tokens)  # fmt: skip
+        if len(body) > settings.max_json_members:
+            members = body.count(b":")
+            if members > settings.max_json_members:
+                raise limit_exceeded(("body",), "JSON object members", members,
+                                     settings.max_json_members)  # fmt: skip
         try:
             return self.adapter.validate_json(body, strict=True)
         except ValidationError as exc:
@@ -232,7 +283,9 @@ class OperationRoute(APIRoute):
         binary = self.serving.binary
         if binary is not None and media in arrays.BINARY_TYPES:
             array = arrays.decode(raw, media, binary.field, binary.columns)
-            return self.parse_fields(query).model_copy(update={binary.field: array})
+            fields = self.parse_fields(query)  # a fresh model of ours: set the field in place
+            setattr(fields, binary.field, array)
+            return fields
         body = self.parse_json(raw, settings)
         if query is not None:  # only used with binary bodies, but never wrong
             self.parse_fields(query)
@@ -273,8 +326,8 @@ class OperationRoute(APIRoute):
         offload = self.serving.offload
 
         async def handle(request: Request) -> Response:
-            headers = request.headers
-            media = _media(headers.get("content-type", ""))
+            scope = request.scope
+            media = _media(header(scope, b"content-type"))
             if not (_is_json(media) or media in accepted):
                 msg = f"expected Content-Type {' or '.join(accepted)}, got {media or 'none'!r}"
                 raise ApiError(
@@ -285,8 +338,8 @@ class OperationRoute(APIRoute):
                 )
             raw = await read_body(request)
             settings: Settings = request.app.state.settings
-            answer = arrays.negotiate(headers.get("accept", "")) if binary else None
-            query = request.query_params.get("request") if binary else None
+            answer = arrays.negotiate(header(scope, b"accept")) if binary else None
+            query = query_value(scope, "request") if binary else None
             limit = min(settings.inline_max_bytes,
                         self.serving.inline_max_bytes or settings.inline_max_bytes)  # fmt: skip
             if offload is True or len(raw) > limit:

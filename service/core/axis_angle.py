@@ -1,4 +1,4 @@
-"""Rotation about an arbitrary axis (CONVENTIONS.md section 5) and rotation vectors.
+"""Rotation about an arbitrary axis (docs/conventions.md §5) and rotation vectors.
 
 A positive angle turns by the left-hand rule in a left-handed system and by the right-hand rule in
 a right-handed one; the numbers are the same in both. A rotation vector is axis · angle.

@@ -1,4 +1,4 @@
-"""Interpolating rotations between keys (CONVENTIONS.md section 9).
+"""Interpolating rotations between keys (docs/conventions.md §9).
 
 Keys are unit quaternions qᵢ at strictly increasing times tᵢ; a sample time t falls in the
 segment [tᵢ, tᵢ₊₁] (the last key's time in the last segment), at the fraction u = (t − tᵢ)/Δtᵢ.

@@ -1,6 +1,6 @@
 """3x3 rotation matrices in row (v' = v M) or column (v' = M v) convention.
 
-The two matrices of one rotation are transposes of each other (CONVENTIONS.md section 2). Every
+The two matrices of one rotation are transposes of each other (docs/conventions.md §2). Every
 function here takes the convention as a required keyword, ``vectors="row"`` or
 ``vectors="column"``, so no caller can leave it to guesswork; internally the maths is written
 once, in column form.

@@ -1,6 +1,6 @@
 """Rotations applied step by step: the design document's programs (source code 1 and 2), its
 motion samples (source code 3 and 4) and orientation driven by an angular velocity
-(CONVENTIONS.md sections 5, 7, 8 and 10).
+(docs/conventions.md §§5, 7, 8 and 10).
 
 A *program* is a list of steps; step s applies one rotation r_s (a rotation vector: axis times
 angle) ``repeat_s`` times, recording the orientation after every single application. A step turns
@@ -36,7 +36,7 @@ After = Callable[[Array, Array], Array]
 
 
 def _row_after(a: Array, b: Array) -> Array:
-    """Row matrices: v' = v B A applies B first (CONVENTIONS.md section 2)."""
+    """Row matrices: v' = v B A applies B first (docs/conventions.md §2)."""
     result: Array = b @ a
     return result
 
@@ -170,7 +170,7 @@ def integrate(rotation: Array, omega: Any, steps: Any, dt: float, frame: Frame) 
     """Orientations under a piecewise-constant angular velocity, by the exact exponential map.
 
     One step of length dt under angular velocity ω is the rotation by angle |ω| dt about the
-    axis ω/|ω| (the arbitrary-axis rotation of CONVENTIONS.md section 5, the document's
+    axis ω/|ω| (the arbitrary-axis rotation of docs/conventions.md §5, the document's
     "rotation by an angular velocity vector"); k steps are one rotation by k |ω| dt, so the
     orientation is exact at every frame: no first-order (Euler) drift and no renormalisation.
 
@@ -211,7 +211,7 @@ def drive(
     steps: int,
     frame: Frame,
 ) -> tuple[Array, Array]:
-    """The document's motion samples generalised (CONVENTIONS.md section 8).
+    """The document's motion samples generalised (docs/conventions.md §8).
 
     Every frame the model first moves ``speed`` along its current forward direction (``forward``
     in its own axes, turned by its rotation and normalised: ``VNorm(VTransformSR(...))``), then
@@ -244,7 +244,7 @@ def drive(
 
 
 def model_matrix(rotation: Array, position: Array, *, vectors: matrix.Vectors) -> Array:
-    """4x4 model matrices M = MR MP (CONVENTIONS.md section 6, unit scale).
+    """4x4 model matrices M = MR MP (docs/conventions.md §6, unit scale).
 
     In row convention the translation is the last row, m[3][0..2] (the DX Library's MATRIX, as
     sample 2 sets it); in column convention the matrix is transposed.

@@ -1,6 +1,6 @@
 """Quaternions (w, x, y, z), scalar first: the hub every other representation converts through.
 
-Conventions (CONVENTIONS.md section 4): q = w + ix + jy + kz with Hamilton's rules (ij = k); a unit
+Conventions (docs/conventions.md §4): q = w + ix + jy + kz with Hamilton's rules (ij = k); a unit
 quaternion rotates a vector v as (0; v') = q (0; v) q̄; "first p, then q" is the product q p; q and
 -q are the same rotation. Every function takes arrays whose last axis has length 4 and any number
 of leading batch axes, which broadcast like NumPy operands.
@@ -118,8 +118,8 @@ def apply(q: Array, points: Array) -> Array:
     if q.ndim == 1:
         # One rotation for many points: v' = v R with the row matrix (built by the scalar path:
         # the batched kernel costs ~20 µs of call overhead for one quaternion).
-        column = single.to_matrix((float(q[0]), float(q[1]), float(q[2]), float(q[3])))
-        R = np.array(column).T
+        w, x, y, z = q.tolist()
+        R = np.array(single.to_matrix((w, x, y, z))).T
         if points.ndim != 2 or len(points) <= BLOCK:
             result: Array = points @ R
             return result

@@ -1,4 +1,4 @@
-"""The torque-free rigid body (CONVENTIONS.md section 10): L = I ω is conserved in the world frame.
+"""The torque-free rigid body (docs/conventions.md §10): L = I ω is conserved in the world frame.
 
 Frames. The orientation q carries body coordinates to world coordinates (v_world = q v_body q̄).
 "Body" components are along the body's own axes, in which the inertia tensor I is given and

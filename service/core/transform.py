@@ -1,4 +1,4 @@
-"""Homogeneous 4x4 transforms (CONVENTIONS.md section 6): scale, then rotate, then translate.
+"""Homogeneous 4x4 transforms (docs/conventions.md §6): scale, then rotate, then translate.
 
 In row convention a point is the row (x y z 1) and (x' y' z' 1) = (x y z 1) M with M = MS MR MP:
 the linear part is diag(s) R and the translation sits in the last row, m[3][0..2] (the DX

@@ -1,7 +1,7 @@
 """Coordinate systems (service.core.axes): the 48 axis systems and changes of basis between them.
 
-The expected values are written out independently of the code: the table of ENGINES.md's
-"Changing axes between presets" (re-derived by hand), and the defining property of a change of
+The expected values are written out independently of the code: a table of engine-to-engine
+changes of axes derived by hand from the letters, and the defining property of a change of
 basis P: the re-expressed rotation moves re-expressed points to the re-expressed images,
 R' (P v) = P (R v), which a wrong sign rule for quaternions or axial vectors breaks.
 """

@@ -1,4 +1,4 @@
-"""The design document's own formulas and worked example (CONVENTIONS.md sections 3, 5, 7)."""
+"""The design document's own formulas and worked example (docs/conventions.md §§3, 5, 7)."""
 
 from __future__ import annotations
 

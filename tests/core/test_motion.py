@@ -1,4 +1,5 @@
-"""Step programs, the motion samples and angular-velocity integration (CONVENTIONS.md 5, 7, 8)."""
+"""Step programs, the motion samples and angular-velocity integration (docs/conventions.md
+§§5, 7, 8)."""
 
 from __future__ import annotations
 

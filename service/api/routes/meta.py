@@ -23,16 +23,14 @@ async def healthz() -> HealthResponse:
     return HealthResponse(status="ok")
 
 
-# Some probes use HEAD; it answers like GET without a body (not listed separately in OpenAPI).
-router.add_api_route("/healthz", healthz, methods=["HEAD"], include_in_schema=False)
+#: Routes included after the operations (routes are matched in order, at a cost per route passed
+#: over): HEAD /healthz, which some probes use (it answers like GET without a body; not listed
+#: separately in OpenAPI), and the documentation of problem types.
+late = APIRouter(tags=["service"])
+late.add_api_route("/healthz", healthz, methods=["HEAD"], include_in_schema=False)
 
 
-#: Documentation of problem types; included after the operations, since routes are matched in
-#: order and these are rarely asked for.
-problems = APIRouter(tags=["service"])
-
-
-@problems.get(
+@late.get(
     "/problems/{code}",
     summary="Describe a problem type",
     description="The `type` of every error response is `/problems/<code>`; this explains it.",
