@@ -15,11 +15,13 @@ DESCRIPTION = """
 axis-angle and rotation vectors; compose rotations; rotate points; build, split, apply and chain
 4x4 transforms; interpolate rotations (slerp, keyframe timelines with a C2 spline).
 
-Every request may state its conventions and every response echoes them: `vectors` (row, the
-default: v' = v M; or column: v' = M v), `handedness` / `output_handedness` (left, the default,
-or right; switching mirrors z), `unit` (rad, the default, or deg) and a `preset` (dxlib, directx,
-opengl, scipy, ros). Quaternions are named (w, x, y, z), scalar first. Errors are RFC 9457
-`application/problem+json`.
+Every request may state its conventions and every response echoes them: `axes` /
+`output_axes` (what +x, +y, +z point to, e.g. RUF, the default, RUB, RFU, FRU, FLU; or
+`handedness` left/right as shorthand), `vectors` (row, the default: v' = v M; or column:
+v' = M v), `unit` (rad, the default, or deg), and a `preset` and `output_preset` that set them
+like an engine does (dxlib, directx, opengl, scipy, ros, unity, unreal, blender, godot, threejs,
+gltf, babylon, opencv, ned; `GET /v1/presets`). Quaternions are named (w, x, y, z), scalar
+first. Errors are RFC 9457 `application/problem+json`.
 """
 
 

@@ -43,7 +43,8 @@ def test_console_script_module_loads_no_numpy() -> None:
 
 
 def test_core_sources_import_only_numpy_and_stdlib() -> None:
-    allowed = {"numpy", "__future__", "typing", "dataclasses", "collections", "functools", "math"}
+    allowed = {"numpy", "__future__", "typing", "dataclasses", "collections", "functools", "math",
+               "itertools"}  # fmt: skip
     for path in (ROOT / "service" / "core").glob("*.py"):
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, ast.Import):

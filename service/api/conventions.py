@@ -3,14 +3,19 @@
 :func:`resolve` reads the request's conventions (preset + explicit fields) into a
 :class:`Conventions` object, and that object is the only place where they are applied:
 
-- *in*: request angles become radians, rotations become unit quaternions, and every value is
-  re-expressed in the response's coordinate system at once (points and translations as points,
-  angular velocities as axial vectors, inertia as a tensor, 4x4 matrices as transforms; see
-  :mod:`service.core.axes`). Matrices pass their ``vectors`` convention to the core, which makes
-  the row/column switch. So everything a handler computes is already in the output frame.
-- *out*: quaternions become the requested forms, angles the request's unit, matrices the
-  request's convention; every number leaves finite (else 422 ``non-finite-result``) and without
+- *in*: request angles become radians, rotations become unit quaternions (Euler angles with
+  the preset's sequence filled in, keyed angles put in order, yaw/pitch/roll read as the Euler
+  angles the preset says they are), and every value is re-expressed in the response's axes at
+  once (points and translations as points, angular velocities as axial vectors, inertia as a
+  tensor, 4x4 matrices as transforms, scale factors permuted; see :mod:`service.core.axes`).
+  Matrices pass their ``vectors`` convention to the core, which makes the row/column switch. So
+  everything a handler computes is already in the output frame.
+- *out*: quaternions become the requested forms, angles the output unit, matrices the output
+  vector convention; every number leaves finite (else 422 ``non-finite-result``) and without
   negative zeros.
+
+The conventions come from two presets (:mod:`service.api.presets`), the input's ``preset`` and
+the response's ``output_preset``, and explicit fields, which win over both.
 
 A handler then reads: parse -> ``conv = resolve(body)`` -> core call -> ``conv.*_out`` / render.
 """
@@ -40,7 +45,9 @@ from ..core import (
     transform,
 )
 from .errors import ApiError, Loc, domain_problem, item
+from .presets import PRESETS, WITH_YPR, Ypr
 from .schemas.common import (
+    AnglesByAxis,
     AxisAngleIn,
     CardanIn,
     ConventionsIn,
@@ -58,29 +65,34 @@ from .schemas.common import (
     RotationVectorIn,
     Unit,
     Vectors,
+    YprIn,
 )
 from .schemas.transforms import MatrixTransformIn, SrtIn, TransformIn
 
 #: Appended to the description of every /v1 operation (the OpenAPI test requires it).
 CONVENTIONS_DOC = """
-**Conventions.** Angles are radians unless `"unit": "deg"`. Matrices are written in the
-`vectors` convention: `row` (default, the design document's v' = v M) or `column` (v' = M v);
-the two are transposes. Inputs are in `handedness` (default `left`), outputs in
-`output_handedness` (default: the same); switching mirrors z. `preset` fills in all three and
-the Euler output sequence (`dxlib` default, `directx`, `opengl`, `scipy`, `ros`); explicit
-fields win. Quaternions are named (w, x, y, z), scalar first, Hamilton product; outputs have
-w >= 0. `cardan` is X, then Y, then Z about the fixed axes (v' = v Rx Ry Rz). The response
-echoes the resolved `conventions`.
+**Conventions.** Angles are radians unless `"unit": "deg"` (`output_unit` for the response
+alone). Matrices are written in the `vectors` convention: `row` (default, the design document's
+v' = v M) or `column` (v' = M v), the two being transposes (`output_vectors` for the response
+alone). **Axes**: inputs are in `axes` (what +x, +y, +z point to, e.g. `RUF`; `handedness`
+`left`/`right` is shorthand for `RUF`/`RUB`), outputs in `output_axes` (default: the same).
+Between the two, with P the signed permutation from `axes` to `output_axes`: points,
+positions, translations and directions become P v; rotations and matrices (3x3 and 4x4,
+either convention) P R Pᵀ; quaternions (w, det(P) P v); rotation vectors, axis-angle axes and
+angular velocities det(P) P ω (they are axial); inertia tensors P I Pᵀ; scale factors are
+permuted; Euler, Cardan and yaw/pitch/roll angles are recomputed in the output axes. `preset`
+sets an engine's axes, vectors, unit, Euler sequence/frame (for Euler inputs that omit them, and
+the `euler` output) and yaw/pitch/roll (`dxlib` default, `directx`, `opengl`, `scipy`, `ros`,
+`unity`, `unreal`, `blender`, `godot`, `threejs`, `gltf`, `babylon`, `opencv`, `ned`: `GET
+/v1/presets`); `output_preset` sets the response's from another engine; explicit fields win.
+Quaternions are named (w, x, y, z), scalar first, Hamilton product; outputs have w >= 0.
+`cardan` is X, then Y, then Z about the fixed axes (v' = v Rx Ry Rz). The response echoes the
+resolved `conventions`.
 """
 
-# (vectors, handedness, euler sequence, euler frame) of each preset
-PRESETS: dict[Preset, tuple[Vectors, Handedness, EulerSequence, EulerFrame]] = {
-    "dxlib": ("row", "left", "xyz", "extrinsic"),  # the design document; MV1SetRotationXYZ
-    "directx": ("row", "left", "zxy", "extrinsic"),  # XMMatrixRotationRollPitchYaw: Z, X, Y
-    "opengl": ("column", "right", "xyz", "extrinsic"),
-    "scipy": ("column", "right", "xyz", "extrinsic"),  # Rotation.from_euler("xyz")
-    "ros": ("column", "right", "xyz", "extrinsic"),  # REP 103 roll-pitch-yaw, fixed axes
-}
+#: The request fields that :func:`resolve` reads (besides ``euler``).
+_FIELDS = ("preset", "output_preset", "axes", "output_axes", "handedness", "output_handedness",
+           "vectors", "output_vectors", "unit", "output_unit")  # fmt: skip
 
 _DEG = math.pi / 180.0  # np.deg2rad's factor
 _RAD = 180.0 / math.pi  # np.rad2deg's factor
@@ -108,6 +120,35 @@ def _change(source: str, target: str) -> axes.ChangeOfBasis:
     return axes.ChangeOfBasis.between(source, target)
 
 
+def no_ypr(preset: Preset, loc: Loc) -> ApiError:
+    msg = (
+        f"preset {preset!r} defines no yaw/pitch/roll (its engine's API names none); the "
+        f"presets that do: {', '.join(WITH_YPR)}. Send Euler angles instead (keyed by axis, "
+        '{"x", "y", "z"}, for the preset\'s sequence)'
+    )
+    return ApiError("no-ypr", msg, [item(loc, msg, "no_ypr")])
+
+
+def _keyed(angles: AnglesByAxis, sequence: EulerSequence, loc: Loc) -> tuple[float, float, float]:
+    """Angles keyed by axis, in sequence order: only a Tait–Bryan sequence names each once."""
+    if sequence[0] == sequence[2]:
+        msg = (
+            f"angles keyed by axis need a Tait–Bryan sequence (x, y and z once each); "
+            f"{sequence!r} turns about {sequence[0]} twice: send the angles as a list in "
+            "sequence order"
+        )
+        raise ApiError("angles-by-axis", msg, [item((*loc, "angles"), msg, "angles_by_axis")])
+    first, second, third = (getattr(angles, axis) for axis in sequence)
+    return first, second, third
+
+
+def _by_axis(sequence: str, angles: list[float]) -> dict[str, Any]:
+    """The ``by_axis`` member of an Euler output (Tait–Bryan sequences only)."""
+    if sequence[0] == sequence[2]:
+        return {}
+    return {"by_axis": dict(zip(sequence, angles, strict=True))}
+
+
 @dataclass(frozen=True)
 class Conventions:
     preset: Preset
@@ -119,6 +160,17 @@ class Conventions:
     euler_frame: EulerFrame
     #: from the input's to the output's coordinates; None when they are the same
     basis: axes.ChangeOfBasis | None
+    output_preset: Preset
+    axes: str
+    output_axes: str
+    output_vectors: Vectors
+    output_unit: Unit
+    #: for Euler inputs that omit them
+    input_sequence: EulerSequence
+    input_frame: EulerFrame
+    #: what yaw, pitch and roll mean in the inputs and in the outputs (None: no meaning)
+    ypr: Ypr | None
+    output_ypr: Ypr | None
 
     def echo(self) -> ConventionsOut:
         """The conventions as the response states them."""
@@ -129,6 +181,12 @@ class Conventions:
             "output_handedness": self.output_handedness,
             "unit": self.unit,
             "euler": {"sequence": self.euler_sequence, "frame": self.euler_frame},
+            "output_preset": self.output_preset,
+            "axes": self.axes,
+            "output_axes": self.output_axes,
+            "output_vectors": self.output_vectors,
+            "output_unit": self.output_unit,
+            "input_euler": {"sequence": self.input_sequence, "frame": self.input_frame},
         }
 
     # --- in: request values -> the core's frame ---------------------------------------------
@@ -148,19 +206,54 @@ class Conventions:
         w = self.angles(value)
         return self.basis.axial(w) if self.basis else w
 
+    def scales(self, value: Any) -> Array:
+        """Scale factors along the axes (n, 3), in the output coordinates (permuted)."""
+        s: Array = np.asarray(value, dtype=np.float64).reshape(-1, 3)
+        return self.basis.diagonal(s) if self.basis else s
+
     def tensor(self, value: Any) -> Array:
-        """A 3x3 tensor (inertia) in the output coordinates; principal moments (3,) as given."""
+        """A 3x3 tensor (inertia) in the output coordinates; principal moments (3,), the
+        diagonal of such a tensor, permuted."""
         a = np.asarray(value, dtype=np.float64)
-        return self.basis.matrix(a) if self.basis and a.shape == (3, 3) else a
+        if self.basis is None:
+            return a
+        return self.basis.matrix(a) if a.shape == (3, 3) else self.basis.diagonal(a)
 
     def rotation(self, rotation: RotationIn, loc: Loc, settings: Settings) -> Array:
         """The unit quaternion (4,) of one request rotation, in the output coordinates."""
+        rotation = self._plain(rotation, loc)
         q = self._single(rotation)
         if q is None:  # matrices, and inputs the batched kernels must reject
             one: Array = self.rotations([rotation], [loc], settings)[0]
             return one
         a = np.array(q)
         return self.basis.quaternion(a) if self.basis else a
+
+    def _plain(self, r: RotationIn, loc: Loc) -> RotationIn:
+        """``r`` in a form the converters take: an Euler input with the preset's sequence and
+        frame where it omits them and keyed angles put in sequence order; yaw/pitch/roll as
+        the Euler angles the preset says they are (signs times angles, intrinsic)."""
+        if isinstance(r, EulerIn):
+            given = r.model_fields_set
+            if "sequence" in given and "frame" in given and isinstance(r.angles, tuple):
+                return r
+            sequence = r.sequence if "sequence" in given else self.input_sequence
+            frame = r.frame if "frame" in given else self.input_frame
+            angles = r.angles
+            if isinstance(angles, AnglesByAxis):
+                angles = _keyed(angles, sequence, loc)
+            return EulerIn.model_construct(
+                type="euler", sequence=sequence, frame=frame, angles=angles
+            )
+        if isinstance(r, YprIn):
+            if self.ypr is None:
+                raise no_ypr(self.preset, loc)
+            s0, s1, s2 = self.ypr.signs
+            angles = (s0 * r.yaw, s1 * r.pitch, s2 * r.roll)
+            return EulerIn.model_construct(
+                type="euler", sequence=self.ypr.sequence, frame="intrinsic", angles=angles
+            )
+        return r
 
     def _single(self, r: RotationIn) -> single.Quaternion | None:
         """The scalar path (:mod:`service.core.single`) for one valid rotation, else None."""
@@ -185,6 +278,8 @@ class Conventions:
         """Unit quaternions (n, 4) of request rotations, in the output coordinates, converted
         in one vectorised call per type. ``locs[i]`` is the JSON path of ``rotations[i]``: the
         first invalid rotation in request order is reported there."""
+        if any(isinstance(r, EulerIn | YprIn) for r in rotations):
+            rotations = [self._plain(r, loc) for r, loc in zip(rotations, locs, strict=True)]
         groups: dict[tuple[Any, ...], list[int]] = defaultdict(list)
         for i, rotation in enumerate(rotations):
             groups[_group_key(rotation)].append(i)
@@ -238,7 +333,7 @@ class Conventions:
             rotation_locs = [(*locs[i], "rotation") for i in parts]
             q = self.rotations([t.rotation for t in srt], rotation_locs, settings)
             translation = self.points([t.translation for t in srt])
-            scale = [t.scale for t in srt]
+            scale = self.scales([t.scale for t in srt])
             out[parts] = transform.from_parts(scale, q, translation, vectors="column")
         given = [i for i, t in enumerate(transforms) if isinstance(t, MatrixTransformIn)]
         if given:
@@ -262,15 +357,15 @@ class Conventions:
         return clean(points)
 
     def angles_out(self, radians: Array) -> Array:
-        """Radians as response angles (in ``unit``)."""
-        return clean(np.rad2deg(radians) if self.unit == "deg" else radians)
+        """Radians as response angles (in ``output_unit``)."""
+        return clean(np.rad2deg(radians) if self.output_unit == "deg" else radians)
 
     def angle_out(self, radians: float) -> float:
-        return (radians * _RAD if self.unit == "deg" else radians) + 0.0
+        return (radians * _RAD if self.output_unit == "deg" else radians) + 0.0
 
     def matrix4_out(self, C: Array) -> list[list[float]]:
-        """Column-form 4x4 matrices in the response's ``vectors`` convention."""
-        rows: list[list[float]] = clean(matrix.from_column(C, self.vectors)).tolist()
+        """Column-form 4x4 matrices in the response's ``output_vectors`` convention."""
+        rows: list[list[float]] = clean(matrix.from_column(C, self.output_vectors)).tolist()
         return rows
 
     def render(self, q: Array, forms: Sequence[OutputForm]) -> list[RotationOut]:
@@ -292,7 +387,8 @@ class Conventions:
         if "quaternion" in forms:
             columns["quaternion"] = [dict(zip("wxyz", row, strict=True)) for row in q.tolist()]
         if "matrix" in forms:
-            columns["matrix"] = clean(matrix.from_quaternion(q, vectors=self.vectors)).tolist()
+            M = matrix.from_quaternion(q, vectors=self.output_vectors)
+            columns["matrix"] = clean(M).tolist()
         if "cardan" in forms:
             columns["cardan"] = [
                 {"angles": a, "gimbal_lock": g}
@@ -301,7 +397,13 @@ class Conventions:
         if "euler" in forms:
             sequence, frame = self.euler_sequence, self.euler_frame
             columns["euler"] = [
-                {"sequence": sequence, "frame": frame, "angles": a, "gimbal_lock": g}
+                {
+                    "sequence": sequence,
+                    "frame": frame,
+                    "angles": a,
+                    "gimbal_lock": g,
+                    **_by_axis(sequence, a),
+                }
                 for a, g in zip(*angles_of(sequence, frame), strict=True)
             ]
         if "axis_angle" in forms or "rotation_vector" in forms:
@@ -315,6 +417,15 @@ class Conventions:
                 ]
             if "rotation_vector" in forms:
                 columns["rotation_vector"] = self.angles_out(axis * angle[..., None]).tolist()
+        if "ypr" in forms and self.output_ypr is not None:  # `to` names it only if defined
+            s0, s1, s2 = self.output_ypr.signs
+            columns["ypr"] = [
+                {"yaw": s0 * a + 0.0, "pitch": s1 * b + 0.0, "roll": s2 * c + 0.0,
+                 "gimbal_lock": g}
+                for (a, b, c), g in zip(
+                    *angles_of(self.output_ypr.sequence, "intrinsic"), strict=True
+                )
+            ]  # fmt: skip
         names = list(columns)
         rows = zip(*columns.values(), strict=True)
         return [cast(RotationOut, dict(zip(names, values, strict=True))) for values in rows]
@@ -328,7 +439,7 @@ class Conventions:
             out["quaternion"] = {"w": w + 0.0, "x": x + 0.0, "y": y + 0.0, "z": z + 0.0}
         if "matrix" in forms:
             M = single.to_matrix(qc)
-            if self.vectors == "row":
+            if self.output_vectors == "row":
                 M = cast(single.Matrix, tuple(zip(*M, strict=True)))
             out["matrix"] = [[v + 0.0 for v in row] for row in M]
         extracted: dict[tuple[str, str], dict[str, Any]] = {}
@@ -343,8 +454,10 @@ class Conventions:
                     extracted[sequence, frame] = {"angles": angles_out, "gimbal_lock": lock}
                 value = extracted[sequence, frame]
                 out[form] = (
-                    {"sequence": sequence, "frame": frame, **value} if form == "euler" else value
-                )
+                    {"sequence": sequence, "frame": frame, **value,
+                     **_by_axis(sequence, value["angles"])}
+                    if form == "euler" else value
+                )  # fmt: skip
         if "axis_angle" in forms or "rotation_vector" in forms:
             axis, angle = single.to_axis_angle(qc)
             if "axis_angle" in forms:
@@ -354,10 +467,22 @@ class Conventions:
                 }
             if "rotation_vector" in forms:
                 out["rotation_vector"] = [self.angle_out(c * angle) for c in axis]
+        if "ypr" in forms and self.output_ypr is not None:  # `to` names it only if defined
+            sequence = self.output_ypr.sequence
+            if (sequence, "intrinsic") not in extracted:
+                angles, lock = single.to_euler(qc, sequence, "intrinsic")
+                angles_out = [self.angle_out(a) for a in angles]
+                extracted[sequence, "intrinsic"] = {"angles": angles_out, "gimbal_lock": lock}
+            value = extracted[sequence, "intrinsic"]
+            (a, b, c), (s0, s1, s2) = value["angles"], self.output_ypr.signs
+            out["ypr"] = {"yaw": s0 * a + 0.0, "pitch": s1 * b + 0.0, "roll": s2 * c + 0.0,
+                          "gimbal_lock": value["gimbal_lock"]}  # fmt: skip
         return cast(RotationOut, out)
 
 
-def _scaled(v: tuple[float, float, float], scale: float) -> tuple[float, float, float]:
+def _scaled(v: Any, scale: float) -> tuple[float, float, float]:
+    """Three floats (Euler angles once :meth:`Conventions._plain` put them in order) times
+    ``scale``."""
     return (v[0] * scale, v[1] * scale, v[2] * scale) if scale != 1.0 else v
 
 
@@ -374,27 +499,75 @@ def _group_key(rotation: RotationIn) -> tuple[Any, ...]:
     return (type(rotation),)
 
 
-def resolve(request: ConventionsIn) -> Conventions:
-    """Explicit request fields win over the preset; output handedness defaults to the input's."""
-    given = request.model_fields_set
-    vectors, handedness, sequence, frame = PRESETS[request.preset]
-    if "vectors" in given:
-        vectors = request.vectors
-    if "handedness" in given:
-        handedness = request.handedness
-    if "euler" in given:
-        sequence, frame = request.euler.sequence, request.euler.frame
-    output = request.output_handedness if "output_handedness" in given else handedness
-    basis = None
-    if output != handedness:
-        basis = _change(axes.HANDEDNESS_AXES[handedness], axes.HANDEDNESS_AXES[output])
+def _conflict(short: str, value: str, name: str, system: str, hand: str) -> ApiError:
+    msg = (
+        f"{short} {value!r} disagrees with {name} {system!r}, which is {hand}-handed; give "
+        f"one of them, or values that agree ({short} is shorthand: left = RUF, right = RUB)"
+    )
+    return ApiError("conflicting-handedness", msg, [item(("body", short), msg, "conflict")])
+
+
+def _axes(given: dict[str, Any], name: str, short: str, base: str) -> tuple[str, Handedness]:
+    """The axis system of one side (``name`` = axes or output_axes) and its handedness: the
+    explicit axes, which ``short`` (the handedness field) must agree with; else the shorthand,
+    which keeps ``base`` (the preset's axes) when it has that handedness; else ``base``."""
+    if name in given:
+        system: str = given[name]
+        hand = axes.handedness(system, name)
+        if short in given and given[short] != hand:
+            raise _conflict(short, given[short], name, system, hand)
+        return system, hand
+    hand = axes.handedness(base)
+    if short in given and given[short] != hand:
+        hand = given[short]
+        return axes.HANDEDNESS_AXES[hand], hand
+    return base, hand
+
+
+@lru_cache(maxsize=256)
+def _resolved(key: tuple[tuple[str, Any], ...]) -> Conventions:
+    given = dict(key)
+    preset = PRESETS[given.get("preset", "dxlib")]
+    output = PRESETS[given.get("output_preset", preset.name)]
+    input_axes, handedness = _axes(given, "axes", "handedness", preset.axes)
+    base = output.axes if "output_preset" in given else input_axes
+    output_axes, output_handedness = _axes(given, "output_axes", "output_handedness", base)
+    sequence, frame = given.get("euler", (output.sequence, output.frame))
     return Conventions(
-        preset=request.preset,
-        vectors=vectors,
+        preset=preset.name,
+        vectors=given.get("vectors", preset.vectors),
         handedness=handedness,
-        output_handedness=output,
-        unit=request.unit,
+        output_handedness=output_handedness,
+        unit=given.get("unit", preset.unit),
         euler_sequence=sequence,
         euler_frame=frame,
-        basis=basis,
+        basis=None if input_axes == output_axes else _change(input_axes, output_axes),
+        output_preset=output.name,
+        axes=input_axes,
+        output_axes=output_axes,
+        output_vectors=given.get("output_vectors", given.get("vectors", output.vectors)),
+        output_unit=given.get("output_unit", given.get("unit", output.unit)),
+        input_sequence=preset.sequence,
+        input_frame=preset.frame,
+        ypr=preset.ypr,
+        output_ypr=output.ypr,
     )
+
+
+def resolve(request: ConventionsIn) -> Conventions:
+    """The request's conventions: explicit fields win over the presets (``preset`` for the
+    inputs, ``output_preset``, default ``preset``, for the response). Output fields default to
+    the explicit input field, then to the output preset: ``output_axes`` to ``output_preset``'s
+    axes, else ``axes``; ``output_vectors``/``output_unit`` to ``vectors``/``unit`` when given,
+    else to the output preset's. A `to` that names ``ypr`` needs an output preset that has one
+    (422 ``no-ypr``); the default `to` leaves it out there."""
+    fields = request.model_fields_set
+    key = tuple((name, getattr(request, name)) for name in _FIELDS if name in fields)
+    if "euler" in fields:
+        key += (("euler", (request.euler.sequence, request.euler.frame)),)
+    conventions = _resolved(key)
+    if conventions.output_ypr is None and "to" in fields:
+        to: list[OutputForm] = getattr(request, "to", [])
+        if "ypr" in to:
+            raise no_ypr(conventions.output_preset, ("body", "to", to.index("ypr")))
+    return conventions

@@ -71,6 +71,27 @@ PROBLEM_TYPES: dict[str, tuple[int, str, str]] = {
         "A binary points body is not an (n, 3) float64 .npy array, or raw float64 whose length "
         "is not a multiple of 24 bytes, or is truncated.",
     ),
+    "no-ypr": (
+        422,
+        "Preset defines no yaw/pitch/roll",
+        "A `ypr` rotation or output needs a preset whose engine names yaw, pitch and roll "
+        "(directx, ros, unreal, babylon, ned; GET /v1/presets says what each means). Send "
+        "Euler angles for the others.",
+    ),
+    "conflicting-handedness": (
+        422,
+        "handedness disagrees with axes",
+        "`handedness` (`output_handedness`) is shorthand for the axes RUF (left) or RUB (right); "
+        "given together with `axes` (`output_axes`) of the other handedness it contradicts "
+        "them.",
+    ),
+    "angles-by-axis": (
+        422,
+        "Angles keyed by axis need a Tait–Bryan sequence",
+        'Euler angles given as {"x", "y", "z"} name each axis once, so the sequence must turn '
+        "about x, y and z once each (e.g. zxy); proper Euler sequences such as zxz take the "
+        "angles as a list in sequence order.",
+    ),
     "non-finite-result": (
         422,
         "Result is not finite",

@@ -16,13 +16,16 @@ has coordinates v' = P v with P = A_Tᵀ A_S, a signed permutation. Everything e
 - axial vectors (rotation vectors, angular velocity, angular momentum) pick up det P, since a
   mirror reverses the sense of turning: ω' = det(P) P ω; a unit quaternion (w; u) becomes
   (w; det(P) P u), its vector part being axial;
-- a second-order tensor (inertia) I' = P I Pᵀ.
+- a second-order tensor (inertia) I' = P I Pᵀ;
+- the diagonal of a diagonal tensor (scale factors along the axes, principal moments) is
+  permuted, without signs: P diag(s) Pᵀ = diag(|P| s).
 
 Euler angles are recomputed from the re-expressed rotation rather than mapped angle by angle.
 """
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 from typing import Literal
 
@@ -40,6 +43,13 @@ _PAIRS = ("R/L", "U/D", "F/B")
 
 #: The axis system that each handedness stands for.
 HANDEDNESS_AXES: dict[Handedness, str] = {"left": "RUF", "right": "RUB"}
+
+#: All 48 axis systems: a letter of each pair for x, y and z, in every order of the pairs.
+SYSTEMS: tuple[str, ...] = tuple(
+    x + y + z
+    for pairs in itertools.permutations(("RL", "UD", "FB"))
+    for x, y, z in itertools.product(*pairs)
+)
 
 
 def frame(axes: str, name: str = "axes") -> Array:
@@ -71,9 +81,10 @@ def frame(axes: str, name: str = "axes") -> Array:
     return A
 
 
-def handedness(axes: str) -> Handedness:
-    """'right' when x cross y = z in ``axes``, else 'left'."""
-    return "right" if np.linalg.det(frame(axes)) > 0 else "left"
+def handedness(axes: str, name: str = "axes") -> Handedness:
+    """'right' when x cross y = z in ``axes``, else 'left' (:class:`InvalidAxesError` naming
+    the field ``name`` for an invalid system)."""
+    return "right" if np.linalg.det(frame(axes, name)) > 0 else "left"
 
 
 @dataclass(frozen=True)
@@ -102,6 +113,12 @@ class ChangeOfBasis:
     def axial(self, v: Array) -> Array:
         """Rotation vectors, angular velocities and momenta, shape (..., 3)."""
         result: Array = self.det * (v @ self.P.T)
+        return result
+
+    def diagonal(self, d: Array) -> Array:
+        """The diagonal (..., 3) of a diagonal tensor, such as scale factors along the axes or
+        principal moments: P diag(d) Pᵀ = diag(|P| d), permuted and never negated."""
+        result: Array = d @ np.abs(self.P).T
         return result
 
     def quaternion(self, q: Array) -> Array:

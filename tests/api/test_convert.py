@@ -47,6 +47,8 @@ def test_single_cardan_to_every_form(client: TestClient) -> None:
     assert out["conventions"] == {
         "preset": "dxlib", "vectors": "row", "handedness": "left", "output_handedness": "left",
         "unit": "rad", "euler": {"sequence": "xyz", "frame": "extrinsic"},
+        "output_preset": "dxlib", "axes": "RUF", "output_axes": "RUF", "output_vectors": "row",
+        "output_unit": "rad", "input_euler": {"sequence": "xyz", "frame": "extrinsic"},
     }  # fmt: skip
 
 
@@ -109,25 +111,27 @@ def test_output_forms_are_selectable(client: TestClient) -> None:
 
 
 @pytest.mark.parametrize(
-    ("preset", "vectors", "handedness", "sequence"),
+    ("preset", "axes", "vectors", "handedness", "sequence"),
     [
-        ("dxlib", "row", "left", "xyz"),
-        ("directx", "row", "left", "zxy"),
-        ("opengl", "column", "right", "xyz"),
-        ("scipy", "column", "right", "xyz"),
-        ("ros", "column", "right", "xyz"),
+        ("dxlib", "RUF", "row", "left", "xyz"),
+        ("directx", "RUF", "row", "left", "zxy"),
+        ("opengl", "RUB", "column", "right", "xyz"),
+        ("scipy", "RUB", "column", "right", "xyz"),
+        ("ros", "FLU", "column", "right", "xyz"),  # REP 103; RUB before the axes existed
     ],
 )
 def test_presets_resolve_and_are_echoed(
-    client: TestClient, preset: str, vectors: str, handedness: str, sequence: str
+    client: TestClient, preset: str, axes: str, vectors: str, handedness: str, sequence: str
 ) -> None:
     conv = convert(client, {"preset": preset, "rotation": {"type": "cardan", "angles": [0, 0, 0]}})[
         "conventions"
     ]
+    euler = {"sequence": sequence, "frame": "extrinsic"}
     assert conv == {
         "preset": preset, "vectors": vectors, "handedness": handedness,
-        "output_handedness": handedness, "unit": "rad",
-        "euler": {"sequence": sequence, "frame": "extrinsic"},
+        "output_handedness": handedness, "unit": "rad", "euler": euler,
+        "output_preset": preset, "axes": axes, "output_axes": axes, "output_vectors": vectors,
+        "output_unit": "rad", "input_euler": euler,
     }  # fmt: skip
 
 

@@ -8,7 +8,9 @@ from fastapi import APIRouter, Path
 
 from ..errors import PROBLEM_TYPES, ApiError
 from ..openapi import problem_response
+from ..presets import PRESETS
 from ..schemas.common import HealthResponse, ProblemType
+from ..schemas.presets import PresetsResponse
 
 router = APIRouter(tags=["service"])
 
@@ -48,3 +50,32 @@ async def problem_type(
     return ProblemType(
         type=f"/problems/{code}", status=status, title=title, description=description
     )
+
+
+PRESETS_DOC = """Every preset with all its fields: `axes` (what +x, +y, +z point to), `handedness`,
+`vectors`, the Euler `sequence`/`frame` (used for Euler inputs that omit them and for the
+`euler` output), the default `unit`, `ypr` where the engine names yaw/pitch/roll (each angle's
+signed axis, in application order about the moving axes, the Euler angles they amount to, the
+engine call and what a positive angle does), how the engine writes a quaternion, and the engine
+API the preset mirrors.
+
+**Conventions.** `preset` sets them for a request's inputs and, unless `output_preset` names
+another, for its outputs; explicit fields (`axes`, `output_axes`, `vectors`, `output_vectors`,
+`unit`, `output_unit`, `euler`) win. Quaternions and matrices need no sign changes between
+engines beyond the change of axes (every engine's quaternion is Hamilton's): with `axes` and
+`output_axes` from two presets, points become P v, rotations P R Pᵀ and quaternions
+(w, det(P) P v), P being the signed permutation between the two systems.
+"""
+
+_PRESETS: PresetsResponse = {"presets": [p.describe() for p in PRESETS.values()]}
+
+
+@late.get(
+    "/v1/presets",
+    tags=["conventions"],
+    summary="The presets: each engine's conventions",
+    description=PRESETS_DOC,
+    response_model=PresetsResponse,
+)
+async def presets() -> PresetsResponse:
+    return _PRESETS

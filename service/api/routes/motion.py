@@ -168,7 +168,7 @@ def drive_model(
     positions, rotations = motion.drive(
         position, q[0], forward, body.speed, turn, body.steps, body.frame
     )
-    M = motion.model_matrix(rotations, positions, vectors=conv.vectors)
+    M = motion.model_matrix(rotations, positions, vectors=conv.output_vectors)
     frames = zip(
         conv.points_out(positions).tolist(),
         conv.render(rotations, body.to),

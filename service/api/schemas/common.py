@@ -17,7 +17,7 @@ The vocabularies (Euler sequences, frames, vector conventions, ...) are the core
 from __future__ import annotations
 
 from itertools import chain
-from typing import Annotated, Any, Literal, TypeVar
+from typing import Annotated, Any, Literal, NotRequired, TypeVar, get_args
 
 import numpy as np
 from pydantic import (
@@ -58,8 +58,14 @@ Vectors = matrix.Vectors
 Handedness = axes.Handedness
 CompositionFrame = quaternion.Frame
 Unit = Literal["rad", "deg"]
-Preset = Literal["dxlib", "directx", "opengl", "scipy", "ros"]
-OutputForm = Literal["quaternion", "matrix", "cardan", "euler", "axis_angle", "rotation_vector"]
+Preset = Literal[
+    "dxlib", "directx", "opengl", "scipy", "ros", "unity", "unreal", "blender", "godot",
+    "threejs", "gltf", "babylon", "opencv", "ned",
+]  # fmt: skip
+PRESETS: tuple[Preset, ...] = get_args(Preset)
+OutputForm = Literal[
+    "quaternion", "matrix", "cardan", "euler", "axis_angle", "rotation_vector", "ypr"
+]
 OUTPUT_FORMS: tuple[OutputForm, ...] = (
     "quaternion",
     "matrix",
@@ -67,7 +73,17 @@ OUTPUT_FORMS: tuple[OutputForm, ...] = (
     "euler",
     "axis_angle",
     "rotation_vector",
+    "ypr",  # only where the output preset names yaw, pitch and roll
 )
+#: An axis system such as "RUF": validated by the core (whose errors say which pair repeats),
+#: documented as the 48 systems.
+AxesName = Annotated[
+    str,
+    WithJsonSchema(
+        {"type": "string", "enum": list(axes.SYSTEMS),
+         "description": "What +x, +y and +z point to: R/L, U/D, F/B, each pair once."}
+    ),
+]  # fmt: skip
 
 
 Item = TypeVar("Item")
@@ -161,15 +177,45 @@ class CardanIn(Strict):
     angles: Vec3 = Field(description="(θx, θy, θz) in the request's unit.")
 
 
+class AnglesByAxis(Strict):
+    """Euler angles named by the axis they turn about (Tait–Bryan sequences only)."""
+
+    x: FiniteFloat
+    y: FiniteFloat
+    z: FiniteFloat
+
+
 class EulerIn(Strict):
-    """Euler angles of any of the 12 sequences, extrinsic (fixed axes) or intrinsic (moving)."""
+    """Euler angles of any of the 12 sequences, extrinsic (fixed axes) or intrinsic (moving).
+    ``sequence`` and ``frame`` default to the preset's (read ``model_fields_set``: the model
+    defaults are placeholders, replaced by the conventions before any use)."""
 
     type: Literal["euler"]
-    sequence: EulerSequence = Field(description="Three lowercase axes, e.g. 'zxy' or 'zxz'.")
-    frame: EulerFrame = Field(
-        description="'extrinsic': about the fixed world axes; 'intrinsic': about the body axes."
+    sequence: EulerSequence = Field(
+        "xyz",
+        description="Three lowercase axes, e.g. 'zxy' or 'zxz'. Default: the preset's.",
+        json_schema_extra=_no_default,
     )
-    angles: Vec3 = Field(description="Angles in sequence order, in the request's unit.")
+    frame: EulerFrame = Field(
+        "extrinsic",
+        description="'extrinsic': about the fixed world axes; 'intrinsic': about the body axes. "
+        "Default: the preset's.",
+        json_schema_extra=_no_default,
+    )
+    angles: Vec3 | AnglesByAxis = Field(
+        description="Angles in sequence order, or (Tait–Bryan sequences) an object keyed by "
+        'axis, `{"x", "y", "z"}`, as engines take them; in the request\'s unit.'
+    )
+
+
+class YprIn(Strict):
+    """Yaw, pitch and roll as the preset defines them (axes, signs and order: `GET
+    /v1/presets`); only presets whose engine names them have one (else 422 `no-ypr`)."""
+
+    type: Literal["ypr"]
+    yaw: FiniteFloat = Field(description="In the request's unit.")
+    pitch: FiniteFloat = Field(description="In the request's unit.")
+    roll: FiniteFloat = Field(description="In the request's unit.")
 
 
 class AxisAngleIn(Strict):
@@ -216,7 +262,7 @@ class MatrixIn(Strict):
 IDENTITY = CardanIn(type="cardan", angles=(0.0, 0.0, 0.0))
 
 RotationIn = Annotated[
-    CardanIn | EulerIn | AxisAngleIn | RotationVectorIn | QuaternionIn | MatrixIn,
+    CardanIn | EulerIn | AxisAngleIn | RotationVectorIn | QuaternionIn | MatrixIn | YprIn,
     Field(discriminator="type"),
 ]
 
@@ -236,33 +282,73 @@ class ConventionsIn(Strict):
 
     preset: Preset = Field(
         "dxlib",
-        description="dxlib (default): row vectors, left-handed, Euler xyz extrinsic. directx: "
-        "row, left, Euler zxy extrinsic (DirectXMath roll-pitch-yaw). opengl: column, right, "
-        "xyz extrinsic. scipy: column, right, xyz extrinsic. ros: column, right, xyz extrinsic "
-        "(roll-pitch-yaw).",
+        description="The conventions of an engine or library: axes, vectors, the Euler "
+        "sequence and frame (for Euler inputs that omit them and for the 'euler' output), the "
+        "unit and, where the engine names them, yaw/pitch/roll. dxlib (default): RUF, row, "
+        "Euler xyz extrinsic, rad. `GET /v1/presets` lists every preset with all its fields.",
+    )
+    output_preset: Preset = Field(
+        "dxlib",
+        description="The conventions of the response, from another engine: its axes, "
+        "vectors, Euler output, unit and yaw/pitch/roll (e.g. `preset: unity, output_preset: "
+        "unreal`). Default: `preset`. Explicit fields win over both presets.",
+        json_schema_extra=_no_default,
+    )
+    axes: AxesName = Field(
+        "RUF",
+        description="The coordinate system of the inputs: what +x, +y, +z point to (R/L, U/D, "
+        "F/B), e.g. RUF (DX Library, Unity), RUB (OpenGL, three.js), RFU (Blender), FRU "
+        "(Unreal), FLU (ROS). Default: the preset's.",
+        json_schema_extra=_no_default,
+    )
+    output_axes: AxesName = Field(
+        "RUF",
+        description="The coordinate system of every output: points, matrices, quaternions, "
+        "angles and vectors are re-expressed in it. Default: output_preset's, else `axes`.",
+        json_schema_extra=_no_default,
     )
     vectors: Vectors = Field(
         "row",
-        description="How matrices are written: 'row' (v' = v M) or 'column' (v' = M v). "
-        "Default from the preset.",
+        description="How matrices are written: 'row' (v' = v M) or 'column' (v' = M v); in the "
+        "request and, unless `output_vectors` or `output_preset` says otherwise, the "
+        "response. Default from the preset.",
+        json_schema_extra=_no_default,
+    )
+    output_vectors: Vectors = Field(
+        "row",
+        description="How the response's matrices are written. Default: `vectors` if given, "
+        "else output_preset's, else the preset's.",
         json_schema_extra=_no_default,
     )
     handedness: Handedness = Field(
         "left",
-        description="Coordinate system of the inputs. Default from the preset.",
+        description="Shorthand for the input axes: 'left' = RUF, 'right' = RUB (a preset's "
+        "axes of that handedness are kept). Must agree with `axes` when both are given.",
         json_schema_extra=_no_default,
     )
     output_handedness: Handedness = Field(
         "left",
-        description="Coordinate system of the outputs; differing from the input mirrors z. "
-        "Default: the input handedness.",
+        description="Shorthand for the output axes, like `handedness`; a different handedness "
+        "from the input mirrors z. Must agree with `output_axes` when both are given.",
         json_schema_extra=_no_default,
     )
-    unit: Unit = Field("rad", description="Unit of every angle in the request and response.")
+    unit: Unit = Field(
+        "rad",
+        description="Unit of every angle in the request and response. Default from the preset "
+        "(deg for unity and unreal).",
+        json_schema_extra=_no_default,
+    )
+    output_unit: Unit = Field(
+        "rad",
+        description="Unit of the response's angles. Default: `unit` if given, else "
+        "output_preset's, else the preset's.",
+        json_schema_extra=_no_default,
+    )
     # default_factory, not a default: pydantic deep-copies a mutable default for every request
     euler: EulerSpec = Field(
         default_factory=lambda: EulerSpec(sequence="xyz", frame="extrinsic"),
-        description="Sequence and frame of the 'euler' output. Default from the preset.",
+        description="Sequence and frame of the 'euler' output. Default from output_preset, else "
+        "the preset.",
         json_schema_extra=_no_default,
     )
 
@@ -297,6 +383,12 @@ class CardanOut(TypedDict):
     ]
 
 
+class AnglesByAxisOut(TypedDict):
+    x: float
+    y: float
+    z: float
+
+
 class EulerOut(TypedDict):
     sequence: EulerSequence
     frame: EulerFrame
@@ -308,6 +400,28 @@ class EulerOut(TypedDict):
             "angle is then set to 0."
         ),
     ]
+    by_axis: NotRequired[
+        Annotated[
+            AnglesByAxisOut,
+            Field(
+                description="Tait–Bryan sequences: the same angles keyed by axis, as engines "
+                "take them (e.g. Unity's Quaternion.Euler(x, y, z))."
+            ),
+        ]
+    ]
+
+
+class YprOut(TypedDict):
+    """Yaw, pitch and roll as the output preset defines them (`GET /v1/presets`)."""
+
+    yaw: float
+    pitch: float
+    roll: float
+    gimbal_lock: Annotated[
+        bool,
+        Field(description="Pitch is within 1e-7 rad of ±90°: only yaw ± roll is determined; "
+              "roll is then 0."),
+    ]  # fmt: skip
 
 
 class AxisAngleOut(TypedDict):
@@ -324,6 +438,7 @@ class RotationOut(TypedDict, total=False):
     euler: EulerOut
     axis_angle: AxisAngleOut
     rotation_vector: Floats3
+    ypr: YprOut
 
 
 class EulerSpecOut(TypedDict):
@@ -340,6 +455,14 @@ class ConventionsOut(TypedDict):
     output_handedness: Handedness
     unit: Unit
     euler: EulerSpecOut
+    output_preset: Preset
+    axes: Annotated[str, Field(description="The inputs' axis system.")]
+    output_axes: Annotated[str, Field(description="The outputs' axis system.")]
+    output_vectors: Vectors
+    output_unit: Unit
+    input_euler: Annotated[
+        EulerSpecOut, Field(description="Read for Euler inputs that omit sequence or frame.")
+    ]
 
 
 class HealthResponse(BaseModel):
