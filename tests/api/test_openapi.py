@@ -43,6 +43,7 @@ def test_every_operation_has_summary_and_description(spec: dict[str, Any]) -> No
         assert op.get("description"), path
         if path.startswith("/v1/"):
             assert "Conventions" in op["description"], path
+            assert "`output_axes`" in op["description"], path
 
 
 def test_every_json_operation_has_working_examples(

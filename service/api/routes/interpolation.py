@@ -31,6 +31,11 @@ shorter arc (at most half a turn), so keys q and −q (the same rotation) stay p
 the Cardan angles interpolated linearly, is offered only to show the uneven steps the document
 warns about. Times outside the keys are an error unless `extrapolation` is `clamp` (hold the end
 key) or `extrapolate` (keep turning at the end key's angular velocity).
+
+**Axes.** Key and end rotations given in `axes` are interpolated in `output_axes` (P R Pᵀ; slerp
+and the spline commute with the change of axes), carried points come out as P v, and angular
+velocities, world or body, are axial vectors, det(P) P ω. `cardan_lerp` interpolates the Cardan
+angles of the output axes.
 """
 )
 

@@ -29,10 +29,14 @@ router = APIRouter(prefix="/v1", tags=["motion"], route_class=OperationRoute)
 VECTORS_DOC = (
     CONVENTIONS_DOC
     + """
-Positions and directions are read in `handedness` and written in `output_handedness` like
-points, (x, y, z) -> (x, y, -z) between the two. Angular velocity and angular momentum are axial
-vectors and map like rotation vectors, (x, y, z) -> (-x, -y, z); an inertia tensor I becomes
-S I S with S = diag(1, 1, -1). Angular velocities are in the request's `unit` per unit time.
+**Axes.** Positions, directions (`forward`) and points are read in `axes` and written in
+`output_axes` like points, P v (left to right handedness: (x, y, z) -> (x, y, -z)). Angular
+velocity and angular momentum, in world or body components, are axial vectors and map like
+rotation vectors, det(P) P ω ((x, y, z) -> (-x, -y, z) for the z mirror); an inertia tensor
+becomes P I Pᵀ, principal moments are permuted with the axes (their values unchanged) and
+principal axes are directions in the output axes; 4x4 model matrices map as
+diag(P, 1) M diag(Pᵀ, 1); times and energies do not change. Angular velocities are in the
+request's `unit` per unit time (the output unit in the response).
 """
 )
 

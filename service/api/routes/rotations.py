@@ -50,6 +50,32 @@ CONVERT_EXAMPLES = {
             ],
         },
     },
+    "unity-to-unreal": {
+        "summary": "Unity's transform.eulerAngles (10, 20, 30) as an Unreal FRotator",
+        "value": {
+            "preset": "unity",
+            "output_preset": "unreal",
+            "rotation": {"type": "euler", "angles": {"x": 10, "y": 20, "z": 30}},
+            "to": ["ypr", "quaternion"],
+        },
+    },
+    "blender-to-gltf": {
+        "summary": "A Blender rotation (Euler XYZ, radians) as a glTF node rotation",
+        "value": {
+            "preset": "blender",
+            "output_preset": "gltf",
+            "rotation": {"type": "euler", "angles": {"x": 0.5, "y": 0, "z": 1.2}},
+            "to": ["quaternion", "matrix"],
+        },
+    },
+    "directx-yaw-pitch-roll": {
+        "summary": "DirectXMath yaw/pitch/roll, the preset saying what they mean",
+        "value": {
+            "preset": "directx",
+            "rotation": {"type": "ypr", "yaw": 0.3, "pitch": 0.2, "roll": 0.1},
+            "to": ["quaternion", "euler"],
+        },
+    },
 }
 
 
@@ -92,6 +118,15 @@ ROTATE_EXAMPLES = {
             "points": [[1, 0, 0], [0, 0, 1]],
         },
     },
+    "blender-to-threejs": {
+        "summary": "Blender coordinates (z up) in, three.js coordinates (y up) out",
+        "value": {
+            "preset": "blender",
+            "output_preset": "threejs",
+            "rotation": {"type": "axis_angle", "axis": [0, 0, 1], "angle": 1.5707963267948966},
+            "points": [[1, 0, 0], [0, 1, 0]],
+        },
+    },
 }
 
 
@@ -100,8 +135,8 @@ ROTATE_EXAMPLES = {
     summary="Rotate points",
     description="Apply one rotation to every point: v' = v R in row convention, v' = R v in "
     "column convention. The points come out the same whichever `vectors` convention the "
-    "rotation's matrix was written in. Points are read in `handedness` and returned in "
-    "`output_handedness`.\n" + CONVENTIONS_DOC,
+    "rotation's matrix was written in. Points are read in `axes` and returned in "
+    "`output_axes` (P v).\n" + CONVENTIONS_DOC,
     responses=PROBLEMS,
 )
 @serving(binary=POINTS)

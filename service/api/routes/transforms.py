@@ -36,6 +36,12 @@ matrix must be affine: its last column (row convention) must be (0, 0, 0, 1) wit
 server's matrix tolerance; projective matrices are rejected with `not-affine`. A transform given
 by parts is `{"type": "srt", "scale", "rotation", "translation"}`, one given as a matrix
 `{"type": "matrix", "matrix"}`.
+
+**Axes.** A 4x4 transform given in `axes` comes out in `output_axes` as
+diag(P, 1) M diag(Pᵀ, 1) (either vector convention): its translation moves as a point (P t), its
+rotation as P R Pᵀ, and scale factors along the model's axes are permuted with them
+(P diag(s) Pᵀ, no sign change); a decomposition reports scale, rotation and translation in
+`output_axes`.
 """
 )
 
@@ -160,8 +166,7 @@ APPLY_EXAMPLES = {
     description="(x' y' z' 1) = (x y z 1) M in row convention (M (x y z 1)ᵀ in column "
     "convention): for a transform given by parts, scale, then rotate, then translate each "
     "point. The points come out the same whichever `vectors` convention the matrix was "
-    "written in. Points are read in `handedness` and returned in `output_handedness`.\n"
-    + TRANSFORM_DOC,
+    "written in. Points are read in `axes` and returned in `output_axes` (P v).\n" + TRANSFORM_DOC,
     responses=PROBLEMS,
 )
 @serving(binary=POINTS)

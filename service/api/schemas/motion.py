@@ -57,7 +57,7 @@ class TrajectoryStep(Strict):
 
 
 class TrajectoryRequest(ConventionsIn):
-    points: PointsIn = Field(description="Points (x, y, z) in the input handedness.")
+    points: PointsIn = Field(description="Points (x, y, z) in the input axes.")
     steps: FastList[TrajectoryStep] = Field(min_length=1, description="Applied in order.")
     method: motion.Method = Field(
         "quaternion",
@@ -181,7 +181,7 @@ class TrajectoryResponse(TypedDict):
         FramesOut,
         Field(
             description="1 + sum(repeat) frames: the input points, then the points after every "
-            "single application, in the output handedness."
+            "single application, in the output axes."
         ),
     ]
     rotations: NotRequired[

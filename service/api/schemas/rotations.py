@@ -51,7 +51,7 @@ class ConvertRequest(RotationRequest):
 
 class RotateRequest(ConventionsIn):
     rotation: RotationIn
-    points: PointsIn = Field(description="Points (x, y, z) in the input handedness.")
+    points: PointsIn = Field(description="Points (x, y, z) in the input axes.")
 
 
 class ComposeRequest(RotationRequest):
@@ -88,7 +88,7 @@ class ConvertBatchResponse(TypedDict):
 
 
 class RotateResponse(TypedDict):
-    points: Annotated[PointsOut, Field(description="Rotated points in the output handedness.")]
+    points: Annotated[PointsOut, Field(description="Rotated points in the output axes.")]
     conventions: ConventionsOut
 
 

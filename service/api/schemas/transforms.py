@@ -40,7 +40,7 @@ class TransformParts(Strict):
     scale: Vec3 = Field((1.0, 1.0, 1.0), description="(sx, sy, sz) along the model's own axes.")
     rotation: RotationIn = Field(description="Applied after the scale.")
     translation: Vec3 = Field(
-        (0.0, 0.0, 0.0), description="(tx, ty, tz), applied last, in the input handedness."
+        (0.0, 0.0, 0.0), description="(tx, ty, tz), applied last, in the input axes."
     )
 
 
@@ -76,7 +76,7 @@ class DecomposeRequest(RotationRequest):
 
 class ApplyRequest(ConventionsIn):
     transform: TransformIn
-    points: PointsIn = Field(description="Points (x, y, z) in the input handedness.")
+    points: PointsIn = Field(description="Points (x, y, z) in the input axes.")
 
 
 class ComposeTransformsRequest(ConventionsIn):
@@ -97,7 +97,7 @@ class MatrixResponse(TypedDict):
         Matrix4Out,
         Field(
             description="In the response's `vectors` convention (translation in the last row "
-            "for row vectors, last column for column vectors) and output handedness."
+            "for row vectors, last column for column vectors) and output axes."
         ),
     ]
     conventions: ConventionsOut
@@ -115,5 +115,5 @@ class DecomposeResponse(TypedDict):
 
 
 class ApplyResponse(TypedDict):
-    points: Annotated[PointsOut, Field(description="Transformed points in the output handedness.")]
+    points: Annotated[PointsOut, Field(description="Transformed points in the output axes.")]
     conventions: ConventionsOut
