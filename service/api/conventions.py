@@ -142,6 +142,11 @@ def _keyed(angles: AnglesByAxis, sequence: EulerSequence, loc: Loc) -> tuple[flo
     return first, second, third
 
 
+def _incomplete(r: RotationIn) -> bool:
+    """An Euler input that omits its sequence or frame, or keys its angles by axis."""
+    return type(r) is EulerIn and (len(r.model_fields_set) < 4 or type(r.angles) is not tuple)
+
+
 def _by_axis(sequence: str, angles: list[float]) -> dict[str, Any]:
     """The ``by_axis`` member of an Euler output (Tait–Bryan sequences only)."""
     if sequence[0] == sequence[2]:
@@ -278,8 +283,12 @@ class Conventions:
         """Unit quaternions (n, 4) of request rotations, in the output coordinates, converted
         in one vectorised call per type. ``locs[i]`` is the JSON path of ``rotations[i]``: the
         first invalid rotation in request order is reported there."""
-        if any(isinstance(r, EulerIn | YprIn) for r in rotations):
-            rotations = [self._plain(r, loc) for r, loc in zip(rotations, locs, strict=True)]
+        # only the items that need it (a pass over 10⁵ items costs ~10 ms, _plain on each ~40)
+        needy = [i for i, r in enumerate(rotations) if type(r) is YprIn or _incomplete(r)]
+        if needy:
+            rotations = list(rotations)
+            for i in needy:
+                rotations[i] = self._plain(rotations[i], locs[i])
         groups: dict[tuple[Any, ...], list[int]] = defaultdict(list)
         for i, rotation in enumerate(rotations):
             groups[_group_key(rotation)].append(i)

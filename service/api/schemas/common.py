@@ -203,8 +203,9 @@ class EulerIn(Strict):
         json_schema_extra=_no_default,
     )
     angles: Vec3 | AnglesByAxis = Field(
+        union_mode="left_to_right",  # a list is the common case: no second try
         description="Angles in sequence order, or (Tait–Bryan sequences) an object keyed by "
-        'axis, `{"x", "y", "z"}`, as engines take them; in the request\'s unit.'
+        'axis, `{"x", "y", "z"}`, as engines take them; in the request\'s unit.',
     )
 
 
