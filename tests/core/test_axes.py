@@ -115,3 +115,22 @@ def test_transforms_move_their_translation_as_a_point() -> None:
 def test_invalid_axes_say_what_is_wrong(given: str, message: str) -> None:
     with pytest.raises(InvalidAxesError, match=message.replace("(", r"\(").replace(")", r"\)")):
         axes.frame(given)
+
+
+def test_systems_lists_the_48() -> None:
+    assert sorted(axes.SYSTEMS) == sorted(ALL_AXES)
+
+
+DIAGONALS = st.lists(st.floats(-1e3, 1e3), min_size=3, max_size=3)
+
+
+@given(st.sampled_from(ALL_AXES), st.sampled_from(ALL_AXES), DIAGONALS)
+def test_a_diagonal_tensor_stays_diagonal_and_permuted(
+    source: str, target: str, values: list[float]
+) -> None:
+    """Scale factors and principal moments: P diag(d) Pᵀ is diag(diagonal(d)), no sign change."""
+    change = axes.ChangeOfBasis.between(source, target)
+    d = np.array(values)
+    moved = change.matrix(np.diag(d))
+    np.testing.assert_array_equal(moved, np.diag(change.diagonal(d)))
+    np.testing.assert_array_equal(np.sort(change.diagonal(d)), np.sort(d))
