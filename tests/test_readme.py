@@ -86,3 +86,94 @@ def test_binary_example_runs_for_real(tmp_path: Path) -> None:
                              text=True, timeout=60)  # fmt: skip
     assert run.returncode == 0, run.stderr
     assert run.stdout.splitlines() == expected
+
+
+# --- the Python client's and the `rotation` command's examples ----------------------------
+
+#: a command line of a `rotation` session: the command, perhaps fed by echo
+SHELL = re.compile(r"^\$ (echo '[^']*' \| )?rotation ")
+NUMBER = re.compile(r"-?\d+(?:\.\d+)?(?:e[-+]?\d+)?")
+
+
+def same_text(lines: list[str], expected: list[str]) -> bool:
+    """Equal lines, except that numbers may differ by 1e-12 (JSON lines: as in ``close``)."""
+    if len(lines) != len(expected):
+        return False
+    for line, want in zip(lines, expected, strict=True):
+        if want.startswith('{"'):  # a JSON answer
+            try:
+                if not close(json.loads(line), json.loads(want)):
+                    return False
+            except ValueError:
+                return False
+            continue
+        numbers, wanted = NUMBER.findall(line), NUMBER.findall(want)
+        if NUMBER.sub("#", line) != NUMBER.sub("#", want) or len(numbers) != len(wanted):
+            return False
+        if any(abs(float(a) - float(b)) > 1e-12 for a, b in zip(numbers, wanted, strict=True)):
+            return False
+    return True
+
+
+def fenced(language: str) -> list[tuple[int, list[str]]]:
+    """(line number, lines) of every fenced block of ``language``."""
+    blocks: list[tuple[int, list[str]]] = []
+    current: list[str] | None = None
+    start = 0
+    for n, line in enumerate(README.read_text().splitlines()):
+        if current is None and line == f"```{language}":
+            current, start = [], n
+        elif current is not None and line.startswith("```"):
+            blocks.append((start, current))
+            current = None
+        elif current is not None:
+            current.append(line)
+    return blocks
+
+
+def python_examples() -> list[tuple[str, list[str]]]:
+    """Each ```python block and the ```text block after it (what it prints)."""
+    outputs = dict(fenced("text"))
+    found = []
+    for start, code in fenced("python"):
+        after = [n for n in outputs if n > start]
+        assert after, f"README line {start + 1}: a python example without its output"
+        found.append(("\n".join(code), outputs[min(after)]))
+    return found
+
+
+def run_python_example(python: str, code: str, base: str, cwd: Path) -> list[str]:
+    """``code`` run by ``python`` against the server at ``base`` (the README's address
+    replaced); its stdout lines."""
+    script = code.replace("http://127.0.0.1:8000", base)
+    run = subprocess.run([python, "-c", script], cwd=cwd, capture_output=True, text=True,
+                         timeout=120)  # fmt: skip
+    assert run.returncode == 0, run.stderr
+    return run.stdout.splitlines()
+
+
+def test_python_examples_run_for_real(tmp_path: Path) -> None:
+    examples = python_examples()
+    assert len(examples) >= 2
+    with serve(workers="1") as server:
+        for code, expected in examples:
+            lines = run_python_example(sys.executable, code, server.base, tmp_path)
+            assert same_text(lines, expected), (lines, expected)
+
+
+def test_shell_examples_run_for_real(tmp_path: Path) -> None:
+    """The README's `rotation` sessions, run by bash against a real server (stdout and stderr
+    together, as a terminal shows them): the same output."""
+    blocks = [b for _, b in fenced("console") if b and all(
+        SHELL.match(line) for line in b if line.startswith("$ "))]  # fmt: skip
+    assert blocks
+    env = {"PATH": f"{Path(sys.executable).parent}:/usr/bin:/bin"}
+    with serve(workers="1") as server:
+        for block in blocks:
+            commands = [line[2:] for line in block if line.startswith("$ ")]
+            expected = [line for line in block if not line.startswith("$ ")]
+            run = subprocess.run(["bash", "-c", "\n".join(commands)], cwd=tmp_path,
+                                 env={**env, "ROTATION_URL": server.base}, stdout=subprocess.PIPE,
+                                 stderr=subprocess.STDOUT, text=True, timeout=120)  # fmt: skip
+            lines = run.stdout.splitlines()
+            assert same_text(lines, expected), (lines, expected)
