@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from rotation_client import cli
+from rotation_client.cli import main
 
 from ..servers import Server
 from .conftest import API_KEY
@@ -27,7 +27,7 @@ def run(
     monkeypatch.setenv("ROTATION_URL", url)
     monkeypatch.delenv("ROTATION_API_KEY", raising=False)
     try:
-        status = cli.main(argv)
+        status = main(argv)
     except SystemExit as exit:
         status = int(exit.code or 0)
     out, err = capsys.readouterr()
@@ -233,7 +233,7 @@ def test_url_and_api_key_from_options_and_environment(
     for args in (["--url", strict_server.base, *argv], [*argv, "--url", strict_server.base]):
         monkeypatch.setenv("ROTATION_API_KEY", API_KEY)
         monkeypatch.setenv("ROTATION_URL", "http://127.0.0.1:1")
-        status = cli.main(args)
+        status = main(args)
         assert status == 0 and "quaternion" in json.loads(capsys.readouterr().out)["rotation"]
 
 

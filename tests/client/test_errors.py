@@ -82,22 +82,33 @@ def test_wrong_api_key_and_the_right_one(strict_server: Server) -> None:
         assert "rotation" in client.convert(rotation=cardan(0, 0, 0))
 
 
+def in_flight(server: Server) -> float:
+    """The server's requests in flight, this /metrics request included."""
+    text = httpx.get(f"{server.base}/metrics", headers={"X-API-Key": API_KEY}).text
+    found = re.search(r"^rotation_requests_in_flight (\S+)$", text, re.M)
+    assert found, text
+    return float(found[1])
+
+
+def wait_for(condition: Callable[[], bool]) -> None:
+    for _ in range(250):
+        if condition():
+            return
+        threading.Event().wait(0.02)
+    raise AssertionError("the server did not get there in 5 s")
+
+
 @contextmanager
 def held_request(server: Server) -> Iterator[None]:
-    """One request in flight on ``server`` (its body never finishes arriving) until exit."""
+    """One request in flight on ``server`` (its body never finishes arriving) until exit, and
+    gone from the count after (/metrics is outside the limit)."""
     with socket.create_connection(("127.0.0.1", server.port)) as s:
         head = "POST /v1/convert HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
         head += f"X-API-Key: {API_KEY}\r\nContent-Length: 100\r\n\r\n{{"
         s.sendall(head.encode())
-        for _ in range(200):  # until the server counts it (/metrics is outside the limit)
-            text = httpx.get(f"{server.base}/metrics", headers={"X-API-Key": API_KEY}).text
-            found = re.search(r"^rotation_requests_in_flight (\S+)$", text, re.M)
-            if found and float(found[1]) >= 2:  # the held request and this /metrics request
-                break
-            threading.Event().wait(0.02)
-        else:
-            raise AssertionError("the held request never arrived")
+        wait_for(lambda: in_flight(server) >= 2)
         yield
+    wait_for(lambda: in_flight(server) == 1)
 
 
 @pytest.mark.parametrize("mode", ["sync", "async"])
@@ -131,9 +142,12 @@ def test_an_error_answer_that_is_not_a_problem() -> None:
 
 
 @contextmanager
-def tcp_server(handle: Callable[[socket.socket], None]) -> Iterator[tuple[str, list[int]]]:
+def tcp_server(
+    handle: Callable[[socket.socket, threading.Event], None],
+) -> Iterator[tuple[str, list[int]]]:
     """A loopback socket server (not the service: a network that misbehaves) calling
-    ``handle`` on each connection; yields its URL and the list of connections it accepted."""
+    ``handle(connection, stopping)`` on each connection; yields its URL and the list of
+    connections it accepted."""
     listener = socket.create_server(("127.0.0.1", 0))
     accepted: list[int] = []
     stop = threading.Event()
@@ -147,7 +161,7 @@ def tcp_server(handle: Callable[[socket.socket], None]) -> Iterator[tuple[str, l
                 continue
             accepted.append(1)
             with conn:
-                handle(conn)
+                handle(conn, stop)
 
     thread = threading.Thread(target=serve_forever, daemon=True)
     thread.start()
@@ -159,13 +173,13 @@ def tcp_server(handle: Callable[[socket.socket], None]) -> Iterator[tuple[str, l
         listener.close()
 
 
-def hang_up(conn: socket.socket) -> None:
+def hang_up(conn: socket.socket, stopping: threading.Event) -> None:
     conn.recv(65536)  # the request arrives; the connection closes without an answer
 
 
-def say_nothing(conn: socket.socket) -> None:
+def say_nothing(conn: socket.socket, stopping: threading.Event) -> None:
     conn.recv(65536)
-    threading.Event().wait(0.5)
+    stopping.wait(30)  # no answer until the test is over
 
 
 @pytest.mark.parametrize("mode", ["sync", "async"])
