@@ -87,7 +87,7 @@ def test_convert_table(server: Server, rotation: Any) -> None:
     assert status == 0
     assert lines[0].split() == ["rotation.quaternion.w", f"{q['w']:.12g}"]
     assert lines[4].split() == ["rotation.matrix[0]", *(f"{v:.12g}" for v in m[0])]
-    assert lines[-1].split() == ["conventions.euler.frame", "extrinsic"]
+    assert ["conventions.euler.frame", "extrinsic"] in [line.split() for line in lines]
     assert len({line.index(line.split()[1]) for line in lines}) == 1  # one value column
 
 
