@@ -9,13 +9,14 @@ from collections.abc import Callable
 # variables, and must happen before anything imports NumPy.
 import service.server  # noqa: F401
 
-from . import accuracy, load, motion, perf
+from . import accuracy, load, motion, perf, svg
 
 SUITES: dict[str, Callable[[list[str]], None]] = {
     "accuracy": accuracy.main,
     "load": load.main,
     "motion": motion.main,
     "perf": perf.main,
+    "svg": svg.main,
 }
 
 

@@ -125,8 +125,9 @@ def _quality(value: str) -> float:
         return 1.0
 
 
-def negotiate(accept: str) -> str | None:
-    """The binary type an ``Accept`` header prefers, or None for JSON (also for */* or none).
+def negotiate(accept: str, offered: tuple[str, ...] = BINARY_TYPES) -> str | None:
+    """The type of ``offered`` (default: the binary ones) that an ``Accept`` header prefers,
+    or None for JSON (also for */* or none).
 
     The first acceptable type in the header wins; ``q=0`` excludes a type.
     """
@@ -134,7 +135,7 @@ def negotiate(accept: str) -> str | None:
         media, *params = (p.strip().lower() for p in part.split(";"))
         if any(p.startswith("q=") and _quality(p[2:]) == 0 for p in params):
             continue
-        if media in BINARY_TYPES:
+        if media in offered:
             return media
         if media in (JSON, "application/*", "*/*") or media.endswith("+json"):
             return None

@@ -96,6 +96,13 @@ PROBLEM_TYPES: dict[str, tuple[int, str, str]] = {
         "Server busy",
         "Too many requests in flight on this worker; retry after Retry-After seconds.",
     ),
+    "not-acceptable": (
+        406,
+        "No answer in the accepted media type",
+        "The Accept header asks for a media type this answer cannot be given in, e.g. "
+        "image/svg+xml (a picture of point paths) for a request without points. Accept "
+        "application/json (or leave Accept out) for the JSON answer.",
+    ),
     "not-found": (404, "Not found", "No route at this path."),
     "method-not-allowed": (405, "Method not allowed", "See the Allow header."),
     "http-error": (400, "HTTP error", "The request could not be served as sent."),

@@ -9,7 +9,8 @@ answers from ``responses=PROBLEMS``. This module adds what no route declares:
 - the answers the middleware gives on every route (408, 413, 503, 401 with API keys) and the
   ``ApiKey`` security scheme;
 - for operations that take binary arrays, the ``request`` query parameter (a JSON object,
-  which FastAPI's query parameters cannot be) and the binary media types.
+  which FastAPI's query parameters cannot be) and the binary media types;
+- for operations that also answer with a picture, its media type and the 406 problem.
 """
 
 from __future__ import annotations
@@ -33,6 +34,7 @@ ERROR_DESCRIPTIONS = {
     404: "Not found.",
     408: "The request body did not arrive within the server's body timeout.",
     413: "A limit was exceeded (body size, rotations, points, frames or steps).",
+    406: "The Accept header asks for a picture (image/svg+xml) of a request without points.",
     415: "The body is not application/json.",
     422: "Invalid input: schema violation, non-finite number, or a domain error (zero "
     "quaternion or axis, non-orthonormal or improper matrix, ...). `type` names which.",
@@ -73,6 +75,8 @@ def complete(schema: dict[str, Any], app: FastAPI) -> None:
             fields["title"] = f"{fields.get('title', name)} without {route.serving.binary.field}"
             components[name] = fields
             binary_openapi(operation, REF_TEMPLATE.format(model=name))
+        if isinstance(route, OperationRoute) and route.serving.renderings:
+            rendering_openapi(schema["paths"][context.path_format]["post"], route)
 
     settings = app.state.settings
     for path, item in schema["paths"].items():
@@ -90,6 +94,19 @@ def complete(schema: dict[str, Any], app: FastAPI) -> None:
         schema["components"]["securitySchemes"] = {
             "ApiKey": {"type": "apiKey", "in": "header", "name": "X-API-Key"}
         }
+
+
+def rendering_openapi(operation: dict[str, Any], route: OperationRoute) -> None:
+    """The answer's other media types (pictures), and the 406 for a request that has nothing
+    to draw."""
+    success = operation["responses"]["200"]
+    for rendering in route.serving.renderings:
+        success["content"][rendering.media_type] = {"schema": {"type": "string"}}
+    success.setdefault("headers", {})["X-Conventions"] = {
+        "description": "With an answer other than JSON: the conventions, as JSON.",
+        "schema": {"type": "string"},
+    }
+    operation["responses"]["406"] = problem_response(406)
 
 
 def install(app: FastAPI) -> None:

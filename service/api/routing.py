@@ -26,7 +26,8 @@ request handler that keeps what was measured to matter:
   pool for large ones (see :class:`Serving`), instead of FastAPI's "always in the thread pool":
   measured on 2-core machines, inline NumPy work serves 40-50 % more small requests, and it is
   safe because settings bound the work of every request, checked before the work starts.
-- Operations with :class:`Binary` also take and give an array as a binary body.
+- Operations with :class:`Binary` also take and give an array as a binary body, and those with
+  a :class:`Rendering` answer in its media type (e.g. an SVG picture) when ``Accept`` asks.
 - Domain errors of the core are placed in the request by one rule (:meth:`OperationRoute.locate`)
   unless the handler says where an input came from (:func:`~service.api.errors.sources`).
 """
@@ -91,6 +92,17 @@ def binary_example(path: str, request: str) -> str:
 
 
 @dataclass(frozen=True)
+class Rendering:
+    """The answer in another media type, drawn from the handler's payload by ``render``: sent
+    when ``Accept`` prefers ``media_type`` (content negotiation, as for :class:`Binary`
+    answers). ``render`` raises a 406 problem when the payload has nothing to draw."""
+
+    media_type: str
+    render: Callable[[Any], bytes]
+    doc: str  #: for the operation's description
+
+
+@dataclass(frozen=True)
 class Serving:
     """How an operation's request is served, beyond what FastAPI's decorator says.
 
@@ -106,6 +118,7 @@ class Serving:
     offload: bool | Callable[[Any], bool] = False
     inline_max_bytes: int | None = None
     binary: Binary | None = None
+    renderings: tuple[Rendering, ...] = ()
 
 
 Endpoint = TypeVar("Endpoint", bound=Callable[..., Any])
@@ -188,6 +201,13 @@ class OperationRoute(APIRoute):
             kwargs["description"] = (kwargs.get("description") or "") + BINARY_DOC.format(
                 result=binary.shape, example=binary.example
             )
+        for rendering in self.serving.renderings:
+            kwargs["description"] = (kwargs.get("description") or "") + rendering.doc
+        #: media types of the answer other than JSON, which ``Accept`` may ask for
+        self.answers: tuple[str, ...] = (
+            *(arrays.BINARY_TYPES if binary else ()),
+            *(r.media_type for r in self.serving.renderings),
+        )
         super().__init__(path, endpoint, **kwargs)
         dependant = self.dependant
         if (
@@ -314,16 +334,21 @@ class OperationRoute(APIRoute):
                 payload = self.endpoint(**kwargs)
         except RotationError as exc:
             raise self.locate(exc, body) from None
-        binary = self.serving.binary
-        if answer is None or binary is None:
+        if answer is None:
             return orjson.dumps(payload, default=_contiguous, option=NUMPY), JSON_MEDIA_TYPE, {}
         headers = {"X-Conventions": orjson.dumps(payload.get("conventions", {})).decode()}
-        return arrays.encode(binary.result(payload), answer), answer, headers
+        for rendering in self.serving.renderings:
+            if answer == rendering.media_type:
+                return rendering.render(payload), answer, headers
+        assert self.serving.binary is not None
+        return arrays.encode(self.serving.binary.result(payload), answer), answer, headers
 
     def get_route_handler(self) -> Callable[[Request], Coroutine[Any, Any, Response]]:
         binary = self.serving.binary
         accepted = (JSON_MEDIA_TYPE, *arrays.BINARY_TYPES) if binary else (JSON_MEDIA_TYPE,)
         offload = self.serving.offload
+        answers = self.answers
+        vary = {"Vary": "Accept"} if answers else {}
 
         async def handle(request: Request) -> Response:
             scope = request.scope
@@ -338,11 +363,13 @@ class OperationRoute(APIRoute):
                 )
             raw = await read_body(request)
             settings: Settings = request.app.state.settings
-            answer = arrays.negotiate(header(scope, b"accept")) if binary else None
+            answer = arrays.negotiate(header(scope, b"accept"), answers) if answers else None
             query = query_value(scope, "request") if binary else None
             limit = min(settings.inline_max_bytes,
                         self.serving.inline_max_bytes or settings.inline_max_bytes)  # fmt: skip
-            if offload is True or len(raw) > limit:
+            # pictures take milliseconds to draw (bounded, but not for the event loop)
+            drawn = answer is not None and answer not in arrays.BINARY_TYPES
+            if offload is True or len(raw) > limit or drawn:
 
                 def work() -> tuple[bytes, str, dict[str, str]]:
                     return self.respond(self.parse(raw, media, query, settings), answer, settings)
@@ -356,7 +383,7 @@ class OperationRoute(APIRoute):
                     )
                 else:
                     data, media_out, extra = self.respond(body, answer, settings)
-            return Response(data, media_type=media_out, headers=extra)
+            return Response(data, media_type=media_out, headers={**extra, **vary})
 
         return handle
 

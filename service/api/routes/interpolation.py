@@ -19,6 +19,7 @@ from ..schemas.interpolation import (
     SlerpRequest,
     SlerpResponse,
 )
+from ..svg import POINT_PATHS
 
 router = APIRouter(prefix="/v1", tags=["interpolation"], route_class=OperationRoute)
 
@@ -103,6 +104,7 @@ FRAME_POINTS = Binary(
     binary=FRAME_POINTS,
     # up to max_frames frames x max_frame_points points can take a second; a few frames, no
     offload=lambda b: _frames_asked(b) > 500 or _frames_asked(b) * len(b.points) > 100_000,
+    renderings=(POINT_PATHS,),
 )
 def slerp(
     body: Annotated[SlerpRequest, Body(openapi_examples=SLERP_EXAMPLES)], settings: AppSettings
@@ -189,6 +191,7 @@ KEYFRAMES_EXAMPLES = {
 @serving(
     # up to max_keys keys (a spline solve) and max_frames rendered frames
     offload=lambda b: len(b.keys) > 500 or len(b.times) > 500 or "frame_rate" in b.model_fields_set,
+    renderings=(POINT_PATHS,),  # frames carry points when the request has them
 )
 def keyframes(
     body: Annotated[KeyframesRequest, Body(openapi_examples=KEYFRAMES_EXAMPLES)],

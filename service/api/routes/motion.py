@@ -23,6 +23,7 @@ from ..schemas.motion import (
     TrajectoryRequest,
     TrajectoryResponse,
 )
+from ..svg import POINT_PATHS
 
 router = APIRouter(prefix="/v1", tags=["motion"], route_class=OperationRoute)
 
@@ -88,6 +89,7 @@ TRAJECTORY_EXAMPLES = {
 @serving(
     # 1,000,000 frame points at the limits take about 0.45 s to encode
     offload=lambda b: sum(s.repeat for s in b.steps) * max(1, len(b.points)) > 20_000,
+    renderings=(POINT_PATHS,),
 )
 def trajectory(
     body: Annotated[TrajectoryRequest, Body(openapi_examples=TRAJECTORY_EXAMPLES)],
