@@ -122,7 +122,10 @@ class Settings(BaseSettings):
         le=0.1,
         description="Largest max |RᵀR − I| accepted for an input rotation matrix.",
     )
-    docs_enabled: bool = Field(True, description="Serve /docs and /openapi.json.")
+    docs_enabled: bool = Field(True, description="Serve /docs, /redoc and /openapi.json.")
+    playground_enabled: bool = Field(
+        True, description="Serve the interactive page /playground (and redirect / there)."
+    )
 
     max_body_bytes: int = Field(
         128 * 1024 * 1024,

@@ -6,7 +6,7 @@ from fastapi import FastAPI
 from fastapi.routing import APIRoute
 
 from . import __version__
-from .api import errors, middleware, observability, openapi
+from .api import errors, middleware, observability, openapi, pages
 from .api.routes import interpolation, meta, motion, rotations, transforms
 from .config import Settings, get_settings
 
@@ -35,7 +35,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         title="Rotation service",
         version=__version__,
         description=DESCRIPTION,
-        docs_url="/docs" if settings.docs_enabled else None,
+        docs_url=None,  # /docs and /redoc: api.pages, with assets served from here, not a CDN
         openapi_url="/openapi.json" if settings.docs_enabled else None,
         redoc_url=None,
         generate_unique_id_function=operation_id,
@@ -51,6 +51,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     for family in (rotations, motion, transforms, interpolation):
         app.include_router(family.router)
     app.include_router(meta.late)
+    pages.install(app, settings)
     if settings.metrics_enabled:
         app.include_router(observability.router)
     openapi.install(app)

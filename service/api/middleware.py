@@ -20,12 +20,17 @@ from starlette.middleware.cors import CORSMiddleware
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from ..config import Settings
+from . import pages
 from .errors import ApiError, item, problem_response
 from .observability import RequestContext
 
-#: Paths served without an API key: the probe, and the documentation (a browser cannot send a
-#: header to load /docs; it reveals no data, and ROTATION_DOCS_ENABLED=false removes it).
-OPEN_PATHS = frozenset({"/healthz", "/docs", "/docs/oauth2-redirect", "/openapi.json"})
+#: Paths served without an API key: the probe, and the documentation and the playground with
+#: exactly the files they load (a browser cannot send a header to load a page; they reveal no
+#: data, the playground's API calls still need a key, and ROTATION_DOCS_ENABLED=false and
+#: ROTATION_PLAYGROUND_ENABLED=false remove them).
+OPEN_PATHS = (
+    frozenset({"/healthz", "/docs", "/docs/oauth2-redirect", "/openapi.json"}) | pages.OPEN_PATHS
+)
 #: Paths outside the concurrency limit (monitoring must keep working under overload).
 UNLIMITED_PATHS = frozenset({"/healthz", "/metrics"})
 
