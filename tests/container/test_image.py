@@ -24,6 +24,8 @@ import httpx
 import orjson
 import pytest
 
+from service.api import pages
+
 from ..servers import free_port
 
 pytestmark = pytest.mark.skipif(
@@ -191,6 +193,14 @@ def test_slerp(container: tuple[str, int]) -> None:
     assert abs(q["w"]) == pytest.approx(math.cos(half), abs=1e-12)
     assert q["z"] * math.copysign(1, q["w"]) == pytest.approx(math.sin(half), abs=1e-12)
     assert frames[1]["points"][0] == pytest.approx([math.sqrt(0.5), math.sqrt(0.5), 0], abs=1e-12)
+
+
+def test_the_pages_and_their_assets_are_in_the_image(container: tuple[str, int]) -> None:
+    """The installed package carries service/static: every page and file it serves."""
+    assets = sorted(p for p in pages.OPEN_PATHS if p.startswith(pages.PREFIX))
+    for path in ("/docs", "/redoc", "/playground", *assets):
+        r = httpx.get(f"http://127.0.0.1:{container[1]}{path}", timeout=10)
+        assert r.status_code == 200, path
 
 
 def test_runs_as_non_root(container: tuple[str, int]) -> None:

@@ -69,27 +69,37 @@ function labelOf(field) {
   return text.split("\n")[0].trim();
 }
 
-/** The element of `scopes` whose data-loc is the longest prefix of `loc`. */
+/** The JSON path an element stands for: its data-loc after those of its ancestors, so that a
+ * fieldset data-loc="rotation" and an input in it data-loc="angles.1" make rotation.angles.1. */
+function pathOf(el) {
+  const parts = [];
+  for (let node = el; node; node = node.parentElement) {
+    if (node.dataset && node.dataset.loc) parts.unshift(node.dataset.loc);
+  }
+  return parts.join(".");
+}
+
+/** The element of `scopes` whose path is the longest prefix of `loc`. */
 function target(scopes, loc) {
+  const candidates = scopes.flatMap((scope) => [scope, ...scope.querySelectorAll("[data-loc]")])
+    .filter((el) => el.dataset.loc);
   for (let n = loc.length; n > 0; n--) {
-    const key = CSS.escape(loc.slice(0, n).join("."));
-    for (const scope of scopes) {
-      if (scope.matches(`[data-loc="${key}"]`)) return scope;
-      const found = scope.querySelector(`[data-loc="${key}"]`);
-      if (found) return found;
-    }
+    const key = loc.slice(0, n).join(".");
+    const found = candidates.find((el) => pathOf(el) === key);
+    if (found) return found;
   }
   return null;
 }
 
 /** Show `problem` next to its fields: each error at the element of `scopes` its loc names
- * (["body", "rotation", "w"] -> data-loc "rotation.w" or, failing that, "rotation"), in the
+ * (["body", "rotation", "w"] -> the path rotation.w or, failing that, rotation), in the
  * error line of the fieldset that holds it; what no field claims goes to `fallback`. */
-export function show(problem, scopes, fallback) {
+export function show(problem, scopes, fallback, rename = {}) {
   const body = problem.body || { detail: String(problem) };
   const errors = body.errors && body.errors.length ? body.errors : [{ loc: [], msg: body.detail }];
   for (const error of errors) {
-    const loc = error.loc[0] === "body" ? error.loc.slice(1) : error.loc;
+    const loc = error.loc[0] === "body" ? error.loc.slice(1) : [...error.loc];
+    if (loc[0] in rename) loc[0] = rename[loc[0]]; // e.g. slerp's "end" is the rotation form
     const el = target(scopes, loc.map(String));
     let line = fallback;
     let text = error.msg;

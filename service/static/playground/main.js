@@ -19,7 +19,7 @@ const FIGURE_1 = {
     { rotation: { type: "axis_angle", axis: [0, 1, 0], angle: Math.PI / 10 }, repeat: 10 },
   ],
 };
-const NOSE = [0, 0, 1.1]; // the model's nose tip, in its own axes (view.js)
+const NOSE = [0, 0, 1.45]; // the model's nose tip, in its own axes (view.js)
 const DEFAULT_KEYS = [[0, [0, 0, 0]], [1, [0, 0, 90]], [2, [90, 0, 90]]];
 
 const state = {
@@ -315,14 +315,14 @@ function resume() {
 }
 
 async function runPanel(panel, path, request, done) {
-  const scopes = [panel, $("#conventions")];
-  api.clear(panel);
+  const scopes = [panel, $("#conventions"), formOf(state.source)];
+  api.clear(panel, formOf(state.source));
   try {
     const answer = await api.post(path, request);
     done(answer);
     $("#answer").textContent = JSON.stringify(answer, null, 2);
   } catch (error) {
-    const body = api.show(error, scopes, $(".error[data-error-for=body]", panel));
+    const body = api.show(error, scopes, $(".error[data-error-for=body]", panel), { end: "rotation" });
     status(`The service answered ${body.status || "nothing"} to POST /${path}: ${body.title || body.detail}.`, "bad");
   }
 }

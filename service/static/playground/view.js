@@ -14,7 +14,8 @@ const DIRECTIONS = {
   R: [1, 0, 0], L: [-1, 0, 0], U: [0, 1, 0], D: [0, -1, 0], B: [0, 0, 1], F: [0, 0, -1],
 };
 const AXIS_COLOURS = [0xd62728, 0x2ca02c, 0x1f77b4]; // x, y, z
-const HOME = new THREE.Vector3(2.6, 2.9, 3.4);
+const HOME = new THREE.Vector3(2.8, 2.6, 3.9);
+const MODEL_SCALE = 1.3; // the nose tip is then 1.45 from the origin (main.js's NOSE)
 
 /** Where the axes of the coordinate system `letters` point, as three.js vectors. */
 export function axesOf(letters) {
@@ -95,6 +96,7 @@ function model(axes) {
   nose.quaternion.setFromUnitVectors(new THREE.Vector3(0, 1, 0), ez);
   nose.position.copy(at(0, 0, 0.93));
   group.add(nose);
+  group.scale.setScalar(MODEL_SCALE);
   return group;
 }
 
@@ -135,10 +137,10 @@ export class View {
     this.letters = letters;
     this.axes = axesOf(letters);
     this.world.clear();
-    this.world.add(axesGroup(this.axes, 1.75, ["x", "y", "z"], { dashed: true, light: true }));
+    this.world.add(axesGroup(this.axes, 1.6, ["x", "y", "z"], { dashed: true, light: true }));
     this.body.clear();
     this.body.add(model(this.axes));
-    this.body.add(axesGroup(this.axes, 1.05, ["x′", "y′", "z′"]));
+    this.body.add(axesGroup(this.axes, 1.25, ["x′", "y′", "z′"]));
     this.render();
   }
 
