@@ -24,7 +24,8 @@ def examples() -> list[tuple[str, str | None, str]]:
     found = []
     for n, line in enumerate(lines):
         m = CALL.match(line)
-        if m and "--data-binary" not in line:  # binary examples: test_binary_example below
+        # binary examples: test_binary_example below; pictures (-o): tests/api/test_svg.py
+        if m and "--data-binary" not in line and " -o " not in line:
             d = DATA.search(m["rest"])
             found.append((m["path"], d["data"] if d else None, lines[n + 1]))
     return found

@@ -8,6 +8,7 @@ import io
 import json
 import re
 import xml.etree.ElementTree as ET
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -23,6 +24,7 @@ from service.api.schemas.interpolation import KeyframesRequest
 
 from ..helpers import problem
 
+ROOT = Path(__file__).resolve().parents[2]
 NS = {"svg": "http://www.w3.org/2000/svg"}
 SVG = {"accept": "image/svg+xml"}
 Z90 = {"type": "axis_angle", "axis": [0, 0, 1], "angle": 90}
@@ -203,7 +205,7 @@ def test_pictures_are_documented_as_a_second_media_type(client: TestClient) -> N
     spec = client.get("/openapi.json").json()
     for path in ("/v1/trajectory", "/v1/slerp", "/v1/keyframes"):
         op = spec["paths"][path]["post"]
-        assert list(op["responses"]["200"]["content"])[0] == "application/json"
+        assert next(iter(op["responses"]["200"]["content"])) == "application/json"
         assert "image/svg+xml" in op["responses"]["200"]["content"]
         assert "406" in op["responses"]
         assert "image/svg+xml" in op["description"]
@@ -215,8 +217,11 @@ NUMBER = re.compile(r"-?\d+(\.\d+)?")
 
 
 @given(
-    arrays(np.float64, st.tuples(st.integers(1, 12), st.integers(1, 4), st.just(3)),
-           elements=st.floats(-1e308, 1e308, allow_nan=False)),  # fmt: skip
+    arrays(
+        np.float64,
+        st.tuples(st.integers(1, 12), st.integers(1, 4), st.just(3)),
+        elements=st.floats(-1e308, 1e308, allow_nan=False),
+    ),
     st.sampled_from(["RUF", "RUB", "FLU", "RDF"]),
 )
 def test_any_finite_paths_give_a_valid_picture(paths: np.ndarray, letters: str) -> None:
@@ -228,3 +233,16 @@ def test_any_finite_paths_give_a_valid_picture(paths: np.ndarray, letters: str) 
                 assert NUMBER.fullmatch(value), (name, value)
     for line in polylines(root):
         assert np.isfinite(line).all() and (np.abs(line) < 1e4).all()
+
+
+def test_the_readme_picture_is_the_services(client: TestClient) -> None:
+    """The README's SVG example, sent as written: its answer is the committed picture."""
+    readme = (ROOT / "README.md").read_text().splitlines()
+    (line,) = [x for x in readme if x.startswith("$ curl") and "image/svg+xml" in x]
+    match = re.search(r"http://127\.0\.0\.1:8000(\S+) .*-d '([^']*)' -o (\S+)$", line)
+    assert match is not None, line
+    path, data, output = match.groups()
+    r = client.post(path, content=data, headers={"content-type": "application/json", **SVG})
+    picture(r)
+    committed = ROOT / "docs" / "images" / output
+    assert r.content == committed.read_bytes(), f"{committed} is stale: run the README's command"
