@@ -22,8 +22,8 @@ from selenium.webdriver.remote.webelement import WebElement
 from selenium.webdriver.support.ui import Select, WebDriverWait
 
 from ..helpers import rotation_distance
-from ..servers import Server
-from .conftest import TIMEOUT, Loaded, load, viewport
+from ..servers import Server, serve
+from .conftest import TIMEOUT, Loaded, drain, load, viewport
 
 #: the playground's first conversion (its defaults)
 DEFAULT = {
@@ -288,3 +288,25 @@ def test_readable_without_sideways_scrolling(
     assert size >= 12
     if mobile:
         driver.save_screenshot(str(screenshots / "playground-phone.png"))
+
+
+def test_with_api_keys_the_page_loads_and_asks_for_one(driver: WebDriver) -> None:
+    """The page and every file it loads are open; its API calls need the key, and the 401 is
+    shown at the page's key field until one is typed."""
+    key = "playground-key-" + "k" * 16
+    with serve(api_keys=key) as keyed:
+        viewport(driver, 1280, 800)
+        drain(driver)
+        driver.get(f"{keyed.base}/playground")
+        line = css(driver, "#conventions .error")
+        WebDriverWait(driver, TIMEOUT).until(lambda d: "API key" in line.text)
+        assert css(driver, "#api-key").get_attribute("aria-invalid") == "true"
+        before = conversions(driver)
+        css(driver, "#api-key").send_keys(key)
+        WebDriverWait(driver, TIMEOUT).until(lambda d: conversions(d) > before)
+        assert line.text == ""
+        assert "X-API-Key: $ROTATION_API_KEY" in snippet(driver, "curl")
+        loaded = drain(driver)
+        assert loaded.foreign(keyed) == []
+        failed = [e for e in loaded.errors() if "status of 401" not in e and "/v1/presets" not in e]
+        assert failed == []  # only the calls made before the key was typed

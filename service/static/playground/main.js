@@ -30,6 +30,7 @@ const state = {
   steps: null, // the Euler turns in three.js's coordinates, and how to describe them
   snippet: "curl",
   conversions: 0,
+  presetsPending: false, // GET /v1/presets failed (no key yet): ask again after a conversion
 };
 let view = null;
 
@@ -205,6 +206,7 @@ async function convert() {
     status(`Converted by POST /v1/convert in ${Math.round(performance.now() - started)} ms.`);
     state.conversions += 1;
     document.body.dataset.conversions = String(state.conversions);
+    if (state.presetsPending) presets(); // the key that made this call work lets it list them
     await drawRotation(answer);
   } catch (error) {
     if (error.name === "AbortError") return;
@@ -449,10 +451,14 @@ async function presets() {
       names = answer.presets.map((p) => p.name);
       state.axesSupported = answer.presets.some((p) => "axes" in p);
     }
+    state.presetsPending = false;
   } catch {
-    // an older server, or one that wants a key first: the five presets every server has
+    // a server that wants a key first: the five presets every server has, until one is typed
+    state.presetsPending = true;
   }
+  const chosen = select.value;
   select.innerHTML = names.map((n) => `<option value="${n}">${n}</option>`).join("");
+  if (names.includes(chosen)) select.value = chosen;
   for (const el of $$(".axes")) el.hidden = !state.axesSupported;
   $("#axes-list").innerHTML = COMMON_AXES.map((a) => `<option value="${a}"></option>`).join("");
 }
