@@ -383,7 +383,9 @@ class OperationRoute(APIRoute):
                     )
                 else:
                     data, media_out, extra = self.respond(body, answer, settings)
-            return Response(data, media_type=media_out, headers={**extra, **vary})
+            return Response(
+                data, media_type=media_out, headers={**extra, **vary} if vary else extra
+            )
 
         return handle
 

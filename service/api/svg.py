@@ -12,8 +12,8 @@ and the caption says which.
 The answer is bounded whatever the request: at most :data:`MAX_PATHS` paths and
 :data:`MAX_VERTICES` vertices are drawn (longer paths are thinned evenly, first and last frame
 kept) and at most :data:`MAX_MARKERS` markers; the caption says what was left out. Drawing
-figure 1 takes about 1 ms, the largest picture 30-40 ms (in the thread pool, like every
-picture), at most about 400 KiB.
+figure 1 takes about 1 ms, the largest picture 30-60 ms on a shared 2-core machine (in the
+thread pool, like every picture), at most about 400 KiB.
 
 Why not a plotting library: the picture is a few polylines through projected points, which the
 standard library's ElementTree writes (and escapes) directly. Measured side by side

@@ -125,7 +125,7 @@ function setSource(name) {
 function eulerNames() {
   const form = formOf("euler");
   const sequence = field(form, "sequence").value;
-  $$(".axis-name", form).forEach((el, i) => { el.textContent = `${i + 1}st 2nd 3rd`.split(" ")[i] + ` (${sequence[i]})`; });
+  $$(".axis-name", form).forEach((el, i) => { el.textContent = `${["1st", "2nd", "3rd"][i]} (${sequence[i]})`; });
 }
 
 // --- conventions ----------------------------------------------------------------------------
