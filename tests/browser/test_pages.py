@@ -139,6 +139,9 @@ def test_playground_shows_the_services_answer(
     assert values(driver, "euler") == pytest.approx(expected["euler"]["angles"], abs=1e-6)
     assert values(driver, "cardan") == [10, 20, 30]  # the input, as typed
     assert "preset dxlib · row vectors · axes RUF · degrees" in css(driver, "#resolved").text
+    # the view's own request (the rotation re-expressed in three.js's axes) worked too
+    assert css(driver, "#view-caption").text.startswith("World axes x, y, z: RUF (x right")
+    assert "failed" not in css(driver, "#status").text
     driver.save_screenshot(str(screenshots / "playground.png"))
 
 
