@@ -9,7 +9,7 @@ from collections.abc import Callable
 # variables, and must happen before anything imports NumPy.
 import service.server  # noqa: F401
 
-from . import accuracy, load, motion, perf, transport
+from . import accuracy, load, motion, perf, svg, transport
 
 SUITES: dict[str, Callable[[list[str]], None]] = {
     "accuracy": accuracy.main,
@@ -17,6 +17,7 @@ SUITES: dict[str, Callable[[list[str]], None]] = {
     "motion": motion.main,
     "perf": perf.main,
     "transport": transport.main,
+    "svg": svg.main,
 }
 
 
