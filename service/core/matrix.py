@@ -66,14 +66,17 @@ def from_quaternion(q: Array, *, vectors: Vectors) -> Array:
     ndarray, shape (..., 3, 3)
     """
     w, x, y, z = components(q)
-    xx, yy, zz = x * x, y * y, z * z
+    ww, xx, yy, zz = w * w, x * x, y * y, z * z
     xy, xz, yz = x * y, x * z, y * z
     wx, wy, wz = w * x, w * y, w * z
+    # Diagonals as w² + x² − y² − z² (scipy's form), not 1 − 2(y² + z²): on a normalised
+    # quaternion whose components are equal in pairs (axis-aligned quarter turns) the squares
+    # cancel exactly, where 1 − 2(y² + z²) leaves the rounding of |q|² ≠ 1 (2.2e-16 for 90°).
     flat = np.stack(
         [
-            *(1 - 2 * (yy + zz), 2 * (xy - wz), 2 * (xz + wy)),
-            *(2 * (xy + wz), 1 - 2 * (xx + zz), 2 * (yz - wx)),
-            *(2 * (xz - wy), 2 * (yz + wx), 1 - 2 * (xx + yy)),
+            *(ww + xx - yy - zz, 2 * (xy - wz), 2 * (xz + wy)),
+            *(2 * (xy + wz), ww - xx + yy - zz, 2 * (yz - wx)),
+            *(2 * (xz - wy), 2 * (yz + wx), ww - xx - yy + zz),
         ],
         axis=-1,
     )

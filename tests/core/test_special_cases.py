@@ -177,3 +177,27 @@ def test_extrinsic_and_intrinsic_are_reversed_sequences() -> None:
 def test_compose_needs_a_rotation() -> None:
     with pytest.raises(ValueError, match="at least one"):
         quaternion.compose(np.zeros((0, 4)))
+
+
+QUARTER_TURNS = [
+    np.array(q, dtype=float) / np.linalg.norm(q)
+    for q in ([1, 1, 0, 0], [1, 0, 1, 0], [1, 0, 0, 1], [1, -1, 0, 0], [1, 0, -1, 0],
+              [1, 0, 0, -1], [0, 1, 1, 0], [0, 1, 0, 1], [0, 0, 1, 1])
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("q", QUARTER_TURNS)
+def test_axis_aligned_quarter_turns_give_exact_zeros(q: np.ndarray) -> None:
+    """Quarter turns about an axis (and half turns about a diagonal) given as normalised
+    quaternions: every entry that is 0 in exact arithmetic is exactly 0, batched and scalar
+    alike, as with scipy's formula (w² + x² − y² − z² diagonals); the rest within 2 ulp of ±1."""
+    from scipy.spatial.transform import Rotation
+
+    from service.core import single
+
+    expected = Rotation.from_quat(q[[1, 2, 3, 0]]).as_matrix()
+    zero = np.abs(expected) < 0.5
+    for R in (matrix.from_quaternion(q, vectors="column"),
+              np.array(single.to_matrix((q[0], q[1], q[2], q[3])))):  # fmt: skip
+        assert np.all(R[zero] == 0), R
+        np.testing.assert_allclose(R, np.round(expected), rtol=0, atol=4.5e-16)
