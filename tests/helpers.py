@@ -6,7 +6,9 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.spatial.transform import Rotation
+from scipy.spatial.transform import Rotation, RotationSpline
+
+from service.core.interpolation import SPLINE_MAX_ITERATIONS
 
 Array = NDArray[np.float64]
 
@@ -20,6 +22,14 @@ def from_scipy(r: Rotation) -> Array:
     """(w, x, y, z) quaternions of a scipy Rotation."""
     q: Array = r.as_quat()[..., [3, 0, 1, 2]]
     return q
+
+
+class SettledSpline(RotationSpline):  # type: ignore[misc]
+    """scipy's RotationSpline allowed the iterations the service takes: scipy stops after 10
+    solves whether or not its own test (rate updates below 1e-9) has passed; the service goes on
+    up to SPLINE_MAX_ITERATIONS while it fails. Where 10 suffice the two are the same spline."""
+
+    MAX_ITER = SPLINE_MAX_ITERATIONS
 
 
 def rotation_distance(p: Array, q: Array) -> Array:

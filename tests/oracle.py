@@ -12,12 +12,19 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
-from scipy.spatial.transform import RigidTransform, Rotation, RotationSpline, Slerp
+from scipy.spatial.transform import RigidTransform, Rotation, Slerp
 
 from service.core import axis_angle, euler, interpolation, matrix, quaternion, transform
 from service.core.euler import SEQUENCES
 
-from .helpers import Array, angle_difference, from_scipy, random_quaternions, rotation_distance
+from .helpers import (
+    Array,
+    SettledSpline,
+    angle_difference,
+    from_scipy,
+    random_quaternions,
+    rotation_distance,
+)
 
 N = 1000
 FRAMES = ("extrinsic", "intrinsic")
@@ -172,8 +179,10 @@ def measure() -> dict[str, float]:
     rotations = Rotation.from_quat(keys[:, [1, 2, 3, 0]])
     ours, _ = interpolation.sample(keys, times, at, method="slerp")
     record("slerp (keyframes)", rotation_distance(ours, from_scipy(Slerp(times, rotations)(at))))
-    spline = RotationSpline(times, rotations)
-    ours, omega = interpolation.sample(keys, times, at, method="spline")
+    spline = SettledSpline(times, rotations)  # scipy's algorithm allowed our iterations
+    ours, omega, alpha = interpolation.evaluate(keys, times, at, method="spline")
     record("spline (RotationSpline)", rotation_distance(ours, from_scipy(spline(at))))
     record("spline angular velocity (rad/s)", np.abs(omega - spline(at, 1)).max(1))
+    assert alpha is not None
+    record("spline angular acceleration (rad/s²)", np.abs(alpha - spline(at, 2)).max(1))
     return err

@@ -114,8 +114,9 @@ class OutOfRangeError(RotationError):
 
 
 class SplineDivergenceError(RotationError):
-    """The spline's fixed-point iteration for the angular rates at the keys did not settle: the
-    keys turn too much for their spacing (scipy's RotationSpline returns nonsense there)."""
+    """The spline's fixed-point iteration for the angular rates at the keys did not settle, so
+    its angular acceleration would jump at a key (it would not be C2): the keys turn too much
+    for their spacing. scipy's RotationSpline returns such splines without a word."""
 
     code = "spline-diverged"
     title = "Spline did not converge"

@@ -60,13 +60,20 @@ Extrapolation = Literal["error", "clamp", "extrapolate"]
 #: angular-rate update is below TOLERANCE (1 + |rate|).
 SPLINE_ITERATIONS = 10
 SPLINE_TOLERANCE = 1e-9
-#: Unlike scipy, a spline whose solved angular rate at a key exceeds this many times the fastest
-#: segment's own (slerp) rate, or is not finite, is an error (SplineDivergenceError), not an
-#: answer: the fixed-point iteration has diverged. Measured on 3,000 random timelines of 3-7
-#: keys with turns up to π between keys: every sane spline stays below 1.31 times (even when
-#: the iteration has not fully settled after SPLINE_ITERATIONS), the 89 diverged ones reach
-#: 1.5 to 1e285 times.
-SPLINE_DIVERGED = 4.0
+#: Unlike scipy, which stops after SPLINE_ITERATIONS whether or not the rates have settled (and
+#: then returns a spline whose angular acceleration jumps at the keys), the iteration goes on up
+#: to this many solves while scipy's stopping test fails; where scipy's 10 solves settle the
+#: answers are identical. Measured on 3,000 random timelines of 3-7 keys (gaps 0.01-2, turns up
+#: to π) and 500 of 10-60 random keys: after 10 solves the acceleration jumps by more than 1e-3
+#: at a key in 6 % and 76 % of them, after 100 solves in 1.7 % and 18 %, and most of those never
+#: settle (1.7 % and 15 % after 200). A solve of 10,000 keys takes ~8 ms.
+SPLINE_MAX_ITERATIONS = 100
+#: A spline whose angular acceleration still jumps at an interior key by more than this fraction
+#: of its size there (or of the rate over the shorter neighbouring segment, where the
+#: acceleration is near zero) is an error (SplineDivergenceError), not an answer: it is not C2.
+#: Settled splines stay below 1e-7; evenly spaced random keys below 1e-8 (after scipy's 10
+#: solves, up to 1.3e-3).
+SPLINE_C2_TOLERANCE = 1e-3
 
 # Below this angle the coefficient functions of the rotation-vector kinematics are evaluated by
 # their Taylor series (4 terms: exact to rounding there; the closed forms lose digits to
@@ -172,16 +179,18 @@ def _along(q0: Array, m: Array, theta: Array, u: Array) -> Array:
 # --- the methods: (keys, dt, segment, fraction u, shortest) -> (q, body angular velocity) -------
 
 Index = NDArray[np.intp]
-Evaluator = Callable[[Array, Array, Index, Array, bool], tuple[Array, Array]]
+#: (q, body angular velocity, body angular acceleration or None where the method has none)
+Motion = tuple[Array, Array, Array | None]
+Evaluator = Callable[[Array, Array, Index, Array, bool], Motion]
 
 
-def _slerp(keys: Array, dt: Array, seg: Index, u: Array, shortest: bool) -> tuple[Array, Array]:
+def _slerp(keys: Array, dt: Array, seg: Index, u: Array, shortest: bool) -> Motion:
     rho = relative_rotvec(keys[:-1], keys[1:], shortest=shortest)
     m, theta = _arc(keys[:-1], rho)
-    return _along(keys[seg], m[seg], theta[seg], u), rho[seg] / dt[seg][:, None]
+    return _along(keys[seg], m[seg], theta[seg], u), rho[seg] / dt[seg][:, None], None
 
 
-def _nlerp(keys: Array, dt: Array, seg: Index, u: Array, shortest: bool) -> tuple[Array, Array]:
+def _nlerp(keys: Array, dt: Array, seg: Index, u: Array, shortest: bool) -> Motion:
     q0, q1 = keys[seg], keys[seg + 1]
     if shortest:
         q1 = np.where((np.sum(q0 * q1, axis=-1) < 0)[:, None], -q1, q1)
@@ -196,15 +205,13 @@ def _nlerp(keys: Array, dt: Array, seg: Index, u: Array, shortest: bool) -> tupl
     q = p / n[:, None]
     dp = (q1 - q0) / dt[seg][:, None]
     dq = (dp - q * np.sum(q * dp, axis=-1)[:, None]) / n[:, None]
-    return q, 2.0 * quaternion.multiply(quaternion.conjugate(q), dq)[:, 1:]
+    return q, 2.0 * quaternion.multiply(quaternion.conjugate(q), dq)[:, 1:], None
 
 
 _X, _Y, _Z = np.eye(3)
 
 
-def _cardan_lerp(
-    keys: Array, dt: Array, seg: Index, u: Array, shortest: bool
-) -> tuple[Array, Array]:
+def _cardan_lerp(keys: Array, dt: Array, seg: Index, u: Array, shortest: bool) -> Motion:
     a = euler.quaternion_to_cardan(keys)[0]
     delta = a[seg + 1] - a[seg]
     angles = a[seg] + u[:, None] * delta
@@ -218,7 +225,7 @@ def _cardan_lerp(
         + rate[:, 1:2] * quaternion.apply(qz, np.broadcast_to(_Y, rate.shape))
         + rate[:, :1] * quaternion.apply(qzy, np.broadcast_to(_X, rate.shape))
     )
-    return q, quaternion.apply(quaternion.conjugate(q), world)
+    return q, quaternion.apply(quaternion.conjugate(q), world), None
 
 
 def _series(theta: Array, exact: Callable[[Array], Array], coefficients: list[float]) -> Array:
@@ -355,7 +362,10 @@ def _solve_factored(factors: tuple[list[_Level], Array], b: Array) -> Array:
 def _spline_coefficients(keys: Array, dt: Array) -> tuple[Array, Array, Array]:
     """Per segment (C₃, C₂, C₁) with rᵢ = C₃u³ + C₂u² + C₁u in the segment's fraction u (scipy's
     algorithm, solved in a time unit where the longest segment lasts 1: the spline does not
-    depend on the unit, and 1/Δt² then overflows only for segments 1e-154 times shorter)."""
+    depend on the unit, and 1/Δt² then overflows only for segments 1e-154 times shorter).
+
+    Raises :class:`SplineDivergenceError` when the solved spline is not C2 (see
+    :data:`SPLINE_C2_TOLERANCE`)."""
     T = float(dt.max())
     h = dt / T
     rho = relative_rotvec(keys[:-1], keys[1:])
@@ -368,32 +378,64 @@ def _spline_coefficients(keys: Array, dt: Array) -> tuple[Array, Array, Array]:
         L = np.concatenate([np.zeros((1, 3, 3)), 2 * Ainv[1:-1] / inner])
         U = np.concatenate([2 * A[1:-1] / inner, np.zeros((1, 3, 3))])
         D = (4 * (1 / h[:-1] + 1 / h[1:]))[:, None, None] * np.eye(3)
-        b0 = 6 * (rho[:-1] / h[:-1, None] ** 2 + rho[1:] / h[1:, None] ** 2)
+        # ρ/h² as (ρ/h)/h: h² underflows to 0 for h < 1e-162 (keys 1e-200 apart made 0/0)
+        b0 = 6 * (rates[:-1] / h[:-1, None] + rates[1:] / h[1:, None])
         b0[0] -= 2 / h[0] * Ainv[0] @ omega[0]
         b0[-1] -= 2 / h[-1] * A[-1] @ omega[-1]
         factors = _factor_block_tridiagonal(L, D, U)
-        for _ in range(SPLINE_ITERATIONS):  # a fixed small number of vectorised solves
-            rdot = _mv(A[:-1], omega[1:-1])
-            new = _solve_factored(factors, b0 - _acceleration_term(rho[:-1], rdot))
-            # scipy's test in the original time unit: |Δω| < TOL (1 + |ω|), with ω = new / T
-            done = np.all(np.abs(new - omega[1:-1]) < SPLINE_TOLERANCE * (T + np.abs(new)))
-            omega[1:-1] = new
-            if done:
-                break
-        fastest = float(np.max(safe_norm(rates)))
-        if not np.all(safe_norm(omega) <= SPLINE_DIVERGED * fastest):  # also catches NaN
-            raise SplineDivergenceError(
-                "the spline's angular rates at the keys diverge: the keys turn too much for "
-                "their spacing; add keys in between or use method 'slerp'",
-                field="keys",
-            )
+        # A diverging iteration overflows; _check_c2 refuses what it leaves (NaN included).
+        with np.errstate(over="ignore", invalid="ignore"):
+            for _ in range(SPLINE_MAX_ITERATIONS):  # a small number of vectorised solves
+                rdot = _mv(A[:-1], omega[1:-1])
+                new = _solve_factored(factors, b0 - _acceleration_term(rho[:-1], rdot))
+                # scipy's test in the original time unit: |Δω| < TOL (1 + |ω|), ω = new / T
+                done = np.all(np.abs(new - omega[1:-1]) < SPLINE_TOLERANCE * (T + np.abs(new)))
+                omega[1:-1] = new
+                if done or not np.isfinite(new).all():
+                    break
     H = h[:, None]
-    C1 = omega[:-1] * H
-    rdot_end = H * _mv(A, omega[1:])  # dr/du at the end of each segment
-    return -2 * rho + C1 + rdot_end, 3 * rho - 2 * C1 - rdot_end, C1
+    with np.errstate(over="ignore", invalid="ignore"):
+        C1 = omega[:-1] * H
+        rdot_end = H * _mv(A, omega[1:])  # dr/du at the end of each segment
+        C3, C2 = -2 * rho + C1 + rdot_end, 3 * rho - 2 * C1 - rdot_end
+        if len(keys) > 2:
+            _check_c2(rho, h, omega, C3, C2, C1)
+    return C3, C2, C1
 
 
-def _spline(keys: Array, dt: Array, seg: Index, u: Array, shortest: bool) -> tuple[Array, Array]:
+def _check_c2(rho: Array, h: Array, omega: Array, C3: Array, C2: Array, C1: Array) -> None:
+    """Refuse a spline whose angular acceleration jumps at an interior key.
+
+    The acceleration of exp(r(u)) over a segment of length h is β/h² with
+    β = Jᵣ(r) r'' + N(r, r') (u-derivatives; N is the part quadratic in r'). At key k the
+    segment before ends (u = 1, r = ρ) and the one after starts (u = 0, r = 0, where β = r'').
+    Both are compared in the time unit of the shorter of the two segments, which never
+    overflows."""
+    left_r1 = 3 * C3[:-1] + 2 * C2[:-1] + C1[:-1]
+    left_r2 = 6 * C3[:-1] + 2 * C2[:-1]
+    beta_left = _mv(_rotvec_dot_to_rate(rho[:-1]), left_r2) + _acceleration_term(rho[:-1], left_r1)
+    beta_right = 2 * C2[1:]
+    shorter = np.minimum(h[:-1], h[1:])
+    before = beta_left * ((shorter / h[:-1]) ** 2)[:, None]
+    after = beta_right * ((shorter / h[1:]) ** 2)[:, None]
+    jump = safe_norm(before - after)
+    scale = np.maximum(np.maximum(safe_norm(before), safe_norm(after)),
+                       safe_norm(omega[1:-1]) * shorter)  # fmt: skip
+    settled = jump <= SPLINE_C2_TOLERANCE * scale  # False for NaN
+    if not settled.all():
+        ratio = np.where(settled, 0.0, np.nan_to_num(jump / scale, nan=np.inf))
+        key = int(np.argmax(ratio)) + 1  # where it jumps most
+        size = f"by {ratio[key - 1]:.0%} " if np.isfinite(ratio[key - 1]) else ""
+        raise SplineDivergenceError(
+            f"the spline's rate iteration does not settle: its angular acceleration jumps "
+            f"{size}at key {key} (the keys turn too much for their spacing); add keys in "
+            f"between or use method 'slerp'",
+            field="keys",
+            index=(key,),
+        )
+
+
+def _spline(keys: Array, dt: Array, seg: Index, u: Array, shortest: bool) -> Motion:
     if not shortest:
         raise ValueError("the spline always takes the shortest arc between keys")
     C = _spline_coefficients(keys, dt)
@@ -403,15 +445,20 @@ def _spline(keys: Array, dt: Array, seg: Index, u: Array, shortest: bool) -> tup
     C3, C2, C1 = (c[seg] for c in C)
     U = u[:, None]
     r = ((C3 * U + C2) * U + C1) * U
-    rdot = ((3 * C3 * U + 2 * C2) * U + C1) / dt[seg][:, None]
+    step = dt[seg][:, None]
+    rdot = ((3 * C3 * U + 2 * C2) * U + C1) / step
+    rddot = (6 * C3 * U + 2 * C2) / step / step  # not / step²: that underflows for tiny steps
     q = quaternion.multiply(keys[seg], axis_angle.rotvec_to_quaternion(r))
-    return q, _mv(_rotvec_dot_to_rate(r), rdot)
+    J = _rotvec_dot_to_rate(r)
+    # the body angular acceleration of exp(r(t)): Jᵣ(r) r̈ + the part quadratic in ṙ (scipy's)
+    return q, _mv(J, rdot), _mv(J, rddot) + _acceleration_term(r, rdot)
 
 
 def _overflow(segment: int, dt: Array) -> NonFiniteError:
     key = segment + 1
     return NonFiniteError(
-        f"the angular velocity between keys {key - 1} and {key} overflows float64: their times "
+        f"the angular velocity or acceleration between keys {key - 1} and {key} overflows "
+        f"float64: their times "
         f"are too close together ({dt[segment]:.3g} apart) for the turn between them",
         field="time",
         index=(key,),
@@ -435,7 +482,24 @@ def sample(
     extrapolation: Extrapolation = "error",
     shortest: bool = True,
 ) -> tuple[Array, Array]:
-    """Rotations and angular velocities of a keyframe timeline at the given times.
+    """Rotations and angular velocities of a keyframe timeline at the given times:
+    :func:`evaluate` without the angular acceleration."""
+    q, omega, _ = evaluate(keys, key_times, times, method=method, extrapolation=extrapolation,
+                           shortest=shortest)  # fmt: skip
+    return q, omega
+
+
+def evaluate(
+    keys: Array,
+    key_times: Any,
+    times: Any,
+    *,
+    method: Method = "slerp",
+    extrapolation: Extrapolation = "error",
+    shortest: bool = True,
+) -> Motion:
+    """Rotations, angular velocities and (for the spline) angular accelerations of a keyframe
+    timeline at the given times.
 
     Parameters
     ----------
@@ -451,7 +515,8 @@ def sample(
         For times outside [t₀, tₙ₋₁]: ``"error"`` raises :class:`OutOfRangeError` naming the first
         one; ``"clamp"`` holds the first or last key (angular velocity 0); ``"extrapolate"``
         keeps turning at the end key's angular velocity, q(t) = q(tₙ₋₁) exp((t − tₙ₋₁) ω(tₙ₋₁))
-        (and likewise before t₀), which continues the motion smoothly.
+        (and likewise before t₀), which continues the motion smoothly. Either way the angular
+        acceleration is 0 there.
     shortest : bool
         Shortest arc between keys (default); False keeps the keys' signs (slerp and nlerp).
 
@@ -461,10 +526,17 @@ def sample(
         Unit quaternions, sign not canonicalised; at a key's time exactly that key.
     omega : ndarray, shape (m, 3)
         Body-frame angular velocity, radians per unit of time.
+    alpha : ndarray, shape (m, 3), or None
+        Body-frame angular acceleration dω/dt, radians per unit of time squared (the spline;
+        None for the other methods, whose velocity jumps at the keys). The world-frame
+        acceleration is q α q̄, since d/dt (q ω q̄) = q (ω × ω + α) q̄. At a key, that of the
+        segment that starts there (the spline is C2, so both agree).
 
     Raises
     ------
     KeyTimesError, OutOfRangeError, ShapeError
+    SplineDivergenceError
+        The spline's rate iteration does not settle (see :data:`SPLINE_C2_TOLERANCE`).
     ZeroNormError
         nlerp with ``shortest=False`` through exactly opposite keys.
     """
@@ -485,14 +557,17 @@ def sample(
     dt = np.diff(kt)
     seg = np.clip(np.searchsorted(kt, tc, side="right") - 1, 0, len(kt) - 2)
     u = (tc - kt[seg]) / dt[seg]
-    q, omega = METHODS[method](keys, dt, seg, u, shortest)
-    bad = ~np.all(np.isfinite(omega), axis=-1)
+    q, omega, alpha = METHODS[method](keys, dt, seg, u, shortest)
+    rates = omega if alpha is None else np.concatenate([omega, alpha], axis=-1)
+    bad = ~np.all(np.isfinite(rates), axis=-1)
     if bad.any():
         raise _overflow(int(seg[first_index(bad)]), dt)
     # Exactly the keys at their own times, whatever the method's rounding (or, for cardan_lerp,
     # the up to 2e-7 rad of Cardan angles read back at gimbal lock).
     q = np.where((u == 0)[:, None], keys[seg], q)
     q = np.where((u == 1)[:, None], keys[seg + 1], q)
+    if alpha is not None and extrapolation != "error":
+        alpha = np.where(outside[:, None], 0.0, alpha)
     if extrapolation == "clamp":
         omega = np.where(outside[:, None], 0.0, omega)
     elif extrapolation == "extrapolate" and outside.any():
@@ -509,4 +584,4 @@ def sample(
         q = np.where(
             outside[:, None], quaternion.multiply(q, axis_angle.rotvec_to_quaternion(turn)), q
         )
-    return q, omega
+    return q, omega, alpha

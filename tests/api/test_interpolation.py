@@ -8,13 +8,13 @@ from typing import Any
 import numpy as np
 import pytest
 from fastapi.testclient import TestClient
-from scipy.spatial.transform import Rotation, RotationSpline, Slerp
+from scipy.spatial.transform import Rotation, Slerp
 
 from service.config import Settings
 from service.main import create_app
 
+from ..helpers import SettledSpline, problem, random_quaternions, rotation_distance
 from ..helpers import post_ok as post
-from ..helpers import problem, random_quaternions, rotation_distance
 
 IDENTITY = {"type": "cardan", "angles": [0, 0, 0]}
 Z90 = {"type": "axis_angle", "axis": [0, 0, 1], "angle": 90}
@@ -187,7 +187,7 @@ def test_keyframe_spline_matches_rotation_spline(client: TestClient, frame: str)
     body = {"preset": "scipy", "keys": keys_of(times, q), "times": samples.tolist(),
             "method": "spline", "to": ["quaternion"], "angular_velocity_frame": frame}  # fmt: skip
     out = post(client, "/v1/keyframes", body)
-    spline = RotationSpline(times, Rotation.from_quat(q[:, [1, 2, 3, 0]]))
+    spline = SettledSpline(times, Rotation.from_quat(q[:, [1, 2, 3, 0]]))
     expected = spline(samples)
     assert (
         rotation_distance(quats(out["frames"]), expected.as_quat()[:, [3, 0, 1, 2]]).max() < 1e-10
@@ -292,3 +292,24 @@ def test_extreme_times_are_answered_never_500(client: TestClient, times: list[fl
             assert "null" not in r.text
             if r.status_code == 422:
                 assert r.json()["type"].removeprefix("/problems/") in expected, r.text
+
+
+def test_an_oscillating_spline_is_refused_at_its_key(client: TestClient) -> None:
+    """The issue's example: the rate iteration oscillates and the acceleration jumps ~107 % at
+    t = 0.52 (key 2); scipy answers it silently."""
+    angles = [(0, 0, 0), (-150, 160, -10), (70, 160, 130), (-160, 0, -170)]
+    keys = [{"time": t, "rotation": {"type": "cardan", "angles": a}}
+            for t, a in zip([0, 0.02, 0.52, 1.02], angles, strict=True)]  # fmt: skip
+    body = {"unit": "deg", "method": "spline", "keys": keys, "times": [0.5]}
+    error = problem(client.post("/v1/keyframes", json=body), 422, "spline-diverged")
+    assert error["errors"][0]["loc"] == ["body", "keys", 2]
+
+
+def test_identical_keys_a_hair_apart_are_identity_frames(client: TestClient) -> None:
+    keys = [{"time": t, "rotation": IDENTITY} for t in (0, 1e-200, 1)]
+    for method in ("slerp", "spline"):
+        body = {"method": method, "keys": keys, "times": [0, 1e-200, 0.5, 1], "to": ["quaternion"]}
+        out = post(client, "/v1/keyframes", body)
+        identity = {"w": 1.0, "x": 0.0, "y": 0.0, "z": 0.0}
+        assert [f["rotation"]["quaternion"] for f in out["frames"]] == [identity] * 4
+        assert all(f["angular_velocity"] == [0.0, 0.0, 0.0] for f in out["frames"])

@@ -9,10 +9,10 @@ from hypothesis import given
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation, RotationSpline, Slerp
 
-from service.core import axis_angle, interpolation, quaternion
+from service.core import axis_angle, euler, interpolation, quaternion
 from service.core.errors import KeyTimesError, OutOfRangeError, SplineDivergenceError, ZeroNormError
 
-from ..helpers import from_scipy, random_quaternions, rotation_distance
+from ..helpers import SettledSpline, from_scipy, random_quaternions, rotation_distance
 from ..strategies import quaternions
 
 METHODS = ["slerp", "nlerp", "spline", "cardan_lerp"]
@@ -42,14 +42,32 @@ def test_slerp_matches_scipy_slerp(n: int, seed: int) -> None:
     assert rotation_distance(q, from_scipy(expected)).max() <= 1e-12
 
 
-@pytest.mark.parametrize(("n", "seed"), [(2, 5), (3, 6), (4, 7), (9, 8), (200, 9)])
+@pytest.mark.parametrize(("n", "seed"), [(2, 5), (3, 6), (4, 7), (9, 8), (20, 1), (200, 5)])
 def test_spline_matches_scipy_rotation_spline(n: int, seed: int) -> None:
     keys, times, samples = timeline(n, seed)
     q, omega = interpolation.sample(keys, times, samples, method="spline")
-    spline = RotationSpline(times, to_rot(keys))
+    spline = SettledSpline(times, to_rot(keys))
     assert rotation_distance(q, from_scipy(spline(samples))).max() <= SPLINE_TOLERANCE
     rates = spline(samples, 1)  # scipy's angular rate is the body-frame one
     assert np.abs(omega - rates).max() <= SPLINE_TOLERANCE * max(1.0, np.abs(rates).max())
+
+
+def test_where_scipy_stops_unsettled_the_spline_goes_on() -> None:
+    """scipy's default RotationSpline stops after 10 solves: on these 20 random keys its answer
+    is 0.36 rad from the spline it defines (the rate iteration had not settled) and its angular
+    acceleration jumps at the keys; the service's is that spline, C2 at every key."""
+    keys, times, samples = timeline(20, 2)
+    q, _ = interpolation.sample(keys, times, samples, method="spline")
+    unsettled = RotationSpline(times, to_rot(keys))
+    assert rotation_distance(q, from_scipy(unsettled(samples))).max() > 0.1
+    settled = SettledSpline(times, to_rot(keys))
+    assert rotation_distance(q, from_scipy(settled(samples))).max() <= SPLINE_TOLERANCE
+    eps = 1e-9
+    for spline, worst in ((unsettled, 0.05), (settled, 1e-5)):
+        jumps = spline(times[1:-1] + eps, 2) - spline(times[1:-1] - eps, 2)
+        size = np.linalg.norm(spline(times[1:-1] + eps, 2), axis=1)
+        ratio = np.linalg.norm(jumps, axis=1) / size
+        assert (ratio.max() > worst) if spline is unsettled else (ratio.max() < worst)
 
 
 def test_spline_is_c2_at_interior_keys() -> None:
@@ -241,17 +259,77 @@ def test_large_spline_is_finite_and_exact_at_keys() -> None:
 
 
 def test_diverging_spline_is_an_error_not_an_answer() -> None:
-    """Random keys (turns up to π between keys 0.05-2 apart): the rate iteration does not
-    settle (scipy's RotationSpline returns rates 7x the fastest segment's here)."""
-    keys, times, samples = timeline(2000, 15)
+    """Random keys (turns up to π between keys 0.05-2 apart) where the rate iteration never
+    settles: scipy's RotationSpline, even allowed the same iterations, answers a spline whose
+    angular acceleration jumps at a key; the service refuses, naming that key."""
+    for n, seed in ((200, 9), (50, 3), (2000, 15)):
+        keys, times, samples = timeline(n, seed)
+        with pytest.raises(SplineDivergenceError) as info:
+            interpolation.sample(keys, times, samples, method="spline")
+        (key,) = info.value.index
+        assert info.value.field == "keys" and 0 < key < n - 1
+        if n <= 200:
+            spline = SettledSpline(times, to_rot(keys))
+            t = times[key]
+            before, after = spline([t - 1e-9, t + 1e-9], 2)
+            assert np.linalg.norm(after - before) > 1e-3 * np.linalg.norm(after)
+
+
+# The issue's example: the rate iteration oscillates (a limit cycle, not a slow convergence):
+# the angular acceleration jumps by ~107 % at t = 0.52 whatever the number of iterations.
+OSCILLATING_TIMES = [0.0, 0.02, 0.52, 1.02]
+OSCILLATING_CARDAN_DEG = [(0, 0, 0), (-150, 160, -10), (70, 160, 130), (-160, 0, -170)]
+
+
+def test_an_oscillating_rate_iteration_is_refused() -> None:
+    keys = euler.cardan_to_quaternion(np.deg2rad(OSCILLATING_CARDAN_DEG))
     with pytest.raises(SplineDivergenceError):
-        interpolation.sample(keys, times, samples, method="spline")
-    # one of the reviewer's five-key examples
-    t = np.array([0, 1.689, 4.603, 4.688, 6.85])
-    five = random_quaternions(5, seed=3)
-    try:
-        _, omega = interpolation.sample(five, t, t, method="spline")
-    except SplineDivergenceError:
-        return
-    rates = np.linalg.norm(interpolation.relative_rotvec(five[:-1], five[1:]), axis=1) / np.diff(t)
-    assert np.linalg.norm(omega, axis=1).max() <= interpolation.SPLINE_DIVERGED * rates.max()
+        interpolation.sample(keys, OSCILLATING_TIMES, [0.5], method="spline")
+
+
+def test_identical_keys_at_vanishing_spacing_are_identity_frames() -> None:
+    """h² = 1e-400 underflowed to 0 and made the rates 0/0 (spline-diverged): the spline of
+    three identical keys is the identity, as slerp's is."""
+    keys = np.broadcast_to(quaternion.identity(), (3, 4))
+    times = [0.0, 1e-200, 1.0]
+    samples = [0.0, 1e-200, 0.25, 1.0]
+    for method in METHODS:
+        q, omega = interpolation.sample(keys, times, samples, method=method)  # type: ignore[arg-type]
+        np.testing.assert_array_equal(q, np.broadcast_to(quaternion.identity(), (4, 4)))
+        np.testing.assert_array_equal(omega, 0)
+
+
+def random_walk(n: int, rng: np.random.Generator, turn: float) -> np.ndarray:
+    """n keys, each turned from the one before by up to ``turn`` about a random axis."""
+    steps = axis_angle.to_quaternion(rng.normal(size=(n - 1, 3)), rng.uniform(0, turn, n - 1))
+    q = [quaternion.identity()]
+    for step in steps:
+        q.append(quaternion.multiply(q[-1], step))
+    return np.array(q)
+
+
+@pytest.mark.parametrize("kind", ["even random keys", "even turns to π", "animation"])
+def test_even_and_animation_timelines_are_accepted_and_c2(kind: str) -> None:
+    """Evenly spaced keys (even entirely random ones) and animation-like timelines (turns up to
+    60° at 30, 24 or fewer frames per second) are accepted, and their angular acceleration is
+    continuous at every key to 1e-6 of its size."""
+    rng = np.random.default_rng(16)
+    worst = 0.0
+    for _ in range(40):
+        n = int(rng.integers(3, 30))
+        if kind == "even random keys":
+            keys, times = random_quaternions(n, int(rng.integers(1 << 30))), np.arange(n) * 0.5
+        elif kind == "even turns to π":
+            keys, times = random_walk(n, rng, np.pi), np.arange(n, dtype=float)
+        else:
+            gaps = rng.choice([1 / 30, 1 / 24, 5 / 30, 0.5, 1.0], size=n - 1)
+            times = np.concatenate([[0], np.cumsum(gaps * rng.uniform(0.8, 1.25, n - 1))])
+            keys = random_walk(n, rng, np.deg2rad(60))
+        eps = 1e-9 * np.diff(times).min()
+        inner = times[1:-1]
+        _, _, before = interpolation.evaluate(keys, times, inner - eps, method="spline")
+        _, _, after = interpolation.evaluate(keys, times, inner, method="spline")
+        assert before is not None and after is not None
+        size = np.maximum(np.linalg.norm(after, axis=1), 1e-3)
+        worst = max(worst, float((np.linalg.norm(after - before, axis=1) / size).max()))
+    assert worst < 1e-6, worst
