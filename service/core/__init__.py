@@ -1,8 +1,9 @@
 """The rotation maths as a NumPy library: no web framework is imported here.
 
-One module per representation; the unit quaternion (w, x, y, z) is the hub they all convert
-through. Every function works on batches (leading axes) without Python loops per item; ``single``
-holds the scalar twins of the conversions for one rotation. Domain errors are
+One module per representation (and ``geometry`` for rotations fitted to data); the unit
+quaternion (w, x, y, z) is the hub they all convert through. Every function works on batches
+(leading axes) without Python loops per item; ``single`` holds the scalar twins of the
+conversions for one rotation. Domain errors are
 :class:`~service.core.errors.RotationError` subclasses (themselves ``ValueError``).
 
 ``__all__`` is the public surface: the web layer imports nothing else (``_arrays`` is private).
@@ -11,11 +12,14 @@ holds the scalar twins of the conversions for one rotation. Domain errors are
 from . import (
     axes,
     axis_angle,
+    davenport,
     errors,
     euler,
+    geometry,
     interpolation,
     matrix,
     motion,
+    mrp,
     quaternion,
     rigid_body,
     single,
@@ -30,11 +34,14 @@ __all__ = [
     "RotationError",
     "axes",
     "axis_angle",
+    "davenport",
     "errors",
     "euler",
+    "geometry",
     "interpolation",
     "matrix",
     "motion",
+    "mrp",
     "quaternion",
     "rigid_body",
     "safe_norm",

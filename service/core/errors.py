@@ -144,6 +144,38 @@ class InvalidInertiaError(RotationError):
     title = "Inertia is not symmetric positive definite"
 
 
+class LengthMismatchError(ShapeError):
+    """Lists that go together item by item have different lengths (a list of one item
+    broadcasts where the operation says so)."""
+
+    code = "length-mismatch"
+    title = "Lists of different lengths"
+
+
+class InvalidWeightsError(RotationError):
+    """Weights must be non-negative and not all zero."""
+
+    code = "invalid-weights"
+    title = "Invalid weights"
+
+
+class NotUniqueError(RotationError):
+    """The answer is not unique, so none is given: vector pairs that are all parallel leave the
+    turn about their direction undetermined; rotations whose weighted mean is balanced between
+    two or more equally good rotations have no single mean."""
+
+    code = "not-unique"
+    title = "The answer is not unique"
+
+
+class DavenportAxesError(RotationError):
+    """Davenport angles need three axes with each one perpendicular to the next (first and
+    second, second and third), to within 1e-7 once normalised, as scipy's from_davenport."""
+
+    code = "invalid-davenport-axes"
+    title = "Invalid Davenport axes"
+
+
 def first_index(bad: NDArray[np.bool_]) -> tuple[int, ...]:
     """Batch index of the first True entry of ``bad`` (``()`` for a 0-d mask)."""
     if bad.ndim == 0:

@@ -147,6 +147,28 @@ def from_quaternion(q: Array, sequence: str, frame: Frame) -> tuple[Array, NDArr
     else:  # rotate the frame by π/2 about the middle axis to reduce to the symmetric case
         a, b, c, d = w - qj, qi + qk, qj + w, qk - qi
 
+    angles, locked = symmetric_angles(a, b, c, d, extrinsic)
+    if not symmetric:
+        angles[1] = angles[1] - 0.5 * np.pi
+        angles[2 if extrinsic else 0] = angles[2 if extrinsic else 0] * sign
+    # The middle angle is in range by construction; wrapping it would turn π into −π.
+    for n in (0, 2):
+        angles[n] = (angles[n] + np.pi) % (2.0 * np.pi) - np.pi
+    out: Array = np.stack(angles, axis=-1)
+    return out, locked
+
+
+def symmetric_angles(
+    a: Array, b: Array, c: Array, d: Array, extrinsic: bool
+) -> tuple[list[Array], NDArray[np.bool_]]:
+    """The step of Bernardes & Viollet's method shared by every sequence: the angles, in
+    sequence order, of a symmetric sequence (first axis = third) from the quaternion's parts
+    (a, b, c, d) along (1, first axis, second axis, their cross product), and the lock flag.
+
+    At gimbal lock (the middle angle within :data:`GIMBAL_LOCK_TOLERANCE` of 0 or π) the whole
+    turn of the outer axes goes into the first angle in sequence order and the third is 0. The
+    outer angles are not wrapped yet; the middle one is in [0, π].
+    """
     middle = 2.0 * np.arctan2(np.hypot(c, d), np.hypot(a, b))
     half_sum = np.arctan2(b, a)
     half_diff = np.arctan2(d, c)
@@ -156,22 +178,12 @@ def from_quaternion(q: Array, sequence: str, frame: Frame) -> tuple[Array, NDArr
 
     first = np.where(locked, 0.0, half_sum - half_diff)
     third = np.where(locked, 0.0, half_sum + half_diff)
-    # Locked: the whole turn of the outer axes goes into the first angle in sequence order.
     locked_first = np.where(
         near_zero, 2.0 * half_sum, 2.0 * half_diff * (-1.0 if extrinsic else 1.0)
     )
     if extrinsic:
-        angles = [np.where(locked, locked_first, first), middle, third]
-    else:
-        angles = [np.where(locked, locked_first, third), middle, first]
-    if not symmetric:
-        angles[1] = angles[1] - 0.5 * np.pi
-        angles[2 if extrinsic else 0] = angles[2 if extrinsic else 0] * sign
-    # The middle angle is in range by construction; wrapping it would turn π into −π.
-    for n in (0, 2):
-        angles[n] = (angles[n] + np.pi) % (2.0 * np.pi) - np.pi
-    out: Array = np.stack(angles, axis=-1)
-    return out, locked
+        return [np.where(locked, locked_first, first), middle, third], locked
+    return [np.where(locked, locked_first, third), middle, first], locked
 
 
 def cardan_to_quaternion(angles: Any) -> Array:

@@ -169,3 +169,23 @@ def to_rotvec(q: Quaternion) -> Vector:
     else:
         scale = theta / sin(0.5 * theta)
     return (x * scale, y * scale, z * scale)
+
+
+def from_mrp(p: Vector) -> Quaternion:
+    """``mrp.to_quaternion``: vectors longer than 1 through their shadow −p/|p|²."""
+    scale = max(abs(c) for c in p)
+    if scale == 0.0:
+        return (1.0, 0.0, 0.0, 0.0)
+    u = [c / scale for c in p]
+    uu = sum(c * c for c in u)
+    v = (-(u[0] / uu) / scale, -(u[1] / uu) / scale, -(u[2] / uu) / scale)
+    x, y, z = v if scale > 1.0 / sqrt(uu) else p
+    pp = x * x + y * y + z * z
+    return ((1.0 - pp) / (1.0 + pp), 2.0 * x / (1.0 + pp), 2.0 * y / (1.0 + pp),
+            2.0 * z / (1.0 + pp))  # fmt: skip
+
+
+def to_mrp(q: Quaternion) -> Vector:
+    """``mrp.from_quaternion``: v / (1 + w) with w >= 0, so |p| <= 1."""
+    w, x, y, z = canonical(q)
+    return (x / (1.0 + w), y / (1.0 + w), z / (1.0 + w))

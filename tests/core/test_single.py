@@ -12,7 +12,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from service.core import axis_angle, euler, matrix, quaternion, single
+from service.core import axis_angle, euler, matrix, mrp, quaternion, single
 
 from ..strategies import euler_angles, frames, quaternions, sequences
 
@@ -44,6 +44,7 @@ def check_outputs(q: np.ndarray) -> None:
     assert_close(axis, b_axis)
     assert_close(angle, b_angle)
     assert_close(single.to_rotvec(t), axis_angle.quaternion_to_rotvec(q))
+    assert_close(single.to_mrp(t), mrp.from_quaternion(q))
     for sequence in euler.SEQUENCES:
         for frame in ("extrinsic", "intrinsic"):
             angles, lock = single.to_euler(t, sequence, frame)
@@ -94,3 +95,12 @@ def test_rotation_vector_input_agrees(r: list[float]) -> None:
     lambda v: max(abs(c) for c in v) > 1e-300))  # fmt: skip
 def test_normalising_agrees(q: list[float]) -> None:
     assert_close(single.unit(tuple(q)), quaternion.normalize(q))
+
+
+@given(st.lists(st.floats(-1e300, 1e300, allow_nan=False), min_size=3, max_size=3))
+def test_mrp_input_agrees(p: list[float]) -> None:
+    v = (p[0], p[1], p[2])
+    assert_close(single.from_mrp(v), mrp.to_quaternion(p))
+    for scale in (1e-6, 1.0, 1e6):  # below, at and beyond the shadow switch |p| = 1
+        w = (p[0] * scale / 1e300, p[1] * scale / 1e300, p[2] * scale / 1e300)
+        assert_close(single.from_mrp(w), mrp.to_quaternion(list(w)))
