@@ -7,13 +7,15 @@ from fastapi.routing import APIRoute
 
 from . import __version__
 from .api import errors, middleware, observability, openapi
-from .api.routes import interpolation, meta, motion, rotations, transforms
+from .api.routes import geometry, interpolation, meta, motion, rotations, transforms
 from .config import Settings, get_settings
 
 DESCRIPTION = """
 3D rotation maths over HTTP: convert between quaternions, matrices, Cardan/Euler angles,
-axis-angle and rotation vectors; compose rotations; rotate points; build, split, apply and chain
-4x4 transforms; interpolate rotations (slerp, keyframe timelines with a C2 spline).
+axis-angle, rotation vectors, modified Rodrigues parameters and Davenport angles; compose and
+invert rotations and rotate points, one at a time or element by element; build, split, apply and
+chain 4x4 transforms; interpolate rotations (slerp, keyframe timelines with a C2 spline); align
+vector pairs, average rotations and draw random ones.
 
 Every request may state its conventions and every response echoes them: `vectors` (row, the
 default: v' = v M; or column: v' = M v), `handedness` / `output_handedness` (left, the default,
@@ -48,7 +50,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     # Routes are matched in order, at a cost per route passed over: the probe first, then the
     # operations, then what is rarely asked for.
     app.include_router(meta.router)
-    for family in (rotations, motion, transforms, interpolation):
+    for family in (rotations, motion, transforms, interpolation, geometry):
         app.include_router(family.router)
     app.include_router(meta.late)
     if settings.metrics_enabled:

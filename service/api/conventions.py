@@ -33,8 +33,10 @@ from ..core import (
     RotationError,
     axes,
     axis_angle,
+    davenport,
     euler,
     matrix,
+    mrp,
     quaternion,
     single,
     transform,
@@ -45,11 +47,14 @@ from .schemas.common import (
     CardanIn,
     ConventionsIn,
     ConventionsOut,
+    DavenportIn,
+    DavenportOutput,
     EulerFrame,
     EulerIn,
     EulerSequence,
     Handedness,
     MatrixIn,
+    MrpIn,
     OutputForm,
     Preset,
     QuaternionIn,
@@ -119,6 +124,9 @@ class Conventions:
     euler_frame: EulerFrame
     #: from the input's to the output's coordinates; None when they are the same
     basis: axes.ChangeOfBasis | None
+    #: the 'davenport' output's unit axes (3, 3), in the output coordinates, and frame; None
+    #: when the request has no `davenport`
+    davenport: tuple[Array, EulerFrame] | None = None
 
     def echo(self) -> ConventionsOut:
         """The conventions as the response states them."""
@@ -177,6 +185,8 @@ class Conventions:
         if isinstance(r, RotationVectorIn):
             v = _scaled(r.vector, scale)
             return single.from_rotvec(v) if math.isfinite(single.norm(v)) else None
+        if isinstance(r, MrpIn):  # dimensionless: no unit
+            return single.from_mrp(r.vector)
         return None
 
     def rotations(
@@ -224,6 +234,11 @@ class Conventions:
                 orthonormalize=items[0].orthonormalize,
             )
             return matrix.to_quaternion(M, vectors=self.vectors)
+        if kind is MrpIn:
+            return mrp.to_quaternion([r.vector for r in items])
+        if kind is DavenportIn:
+            angles = self.angles([r.angles for r in items])
+            return davenport.to_quaternion([r.axes for r in items], angles, items[0].frame)
         raise TypeError(f"unknown rotation type {kind}")  # pragma: no cover - schema forbids it
 
     def transforms(
@@ -315,6 +330,10 @@ class Conventions:
                 ]
             if "rotation_vector" in forms:
                 columns["rotation_vector"] = self.angles_out(axis * angle[..., None]).tolist()
+        if "mrp" in forms:
+            columns["mrp"] = clean(mrp.from_quaternion(q)).tolist()
+        if "davenport" in forms and self.davenport is not None:
+            columns["davenport"] = self._davenport_out(q)
         names = list(columns)
         rows = zip(*columns.values(), strict=True)
         return [cast(RotationOut, dict(zip(names, values, strict=True))) for values in rows]
@@ -354,7 +373,57 @@ class Conventions:
                 }
             if "rotation_vector" in forms:
                 out["rotation_vector"] = [self.angle_out(c * angle) for c in axis]
+        if "mrp" in forms:
+            out["mrp"] = [c + 0.0 for c in single.to_mrp(qc)]
+        if "davenport" in forms and self.davenport is not None:
+            out["davenport"] = self._davenport_out(np.array([qc]))[0]
         return cast(RotationOut, out)
+
+    def _davenport_out(self, q: Array) -> list[dict[str, Any]]:
+        """The 'davenport' outputs of unit quaternions (n, 4) (batched: it is rarely asked)."""
+        assert self.davenport is not None
+        n, frame = self.davenport
+        angles, lock = davenport.from_quaternion(q, n, frame)
+        axes_out = clean(n.copy()).tolist()
+        return [
+            {"axes": axes_out, "frame": frame, "angles": a, "gimbal_lock": g}
+            for a, g in zip(self.angles_out(angles).tolist(), lock.tolist(), strict=True)
+        ]
+
+    def quaternions(self, value: Any) -> Array:
+        """Quaternions (n, 4), (w, x, y, z) in the request's coordinates, of any non-zero
+        length, as unit quaternions in the output coordinates (a binary batch, or random
+        rotations drawn in the request's coordinates)."""
+        q = quaternion.normalize(value)
+        return self.basis.quaternion(q) if self.basis else q
+
+    def form_array(self, q: Array, form: OutputForm) -> Array:
+        """One output form of unit quaternions (n, 4) as one array, for binary answers: the
+        numbers of :meth:`render`, without the gimbal-lock flags (and the Euler/Davenport
+        conventions, which the X-Conventions header and the request say)."""
+        q = quaternion.canonical(q) + 0.0
+        if form == "quaternion":
+            return clean(q)
+        if form == "matrix":
+            return clean(matrix.from_quaternion(q, vectors=self.vectors))
+        if form == "cardan":
+            return self.angles_out(euler.quaternion_to_cardan(q)[0])
+        if form == "euler":
+            angles = euler.from_quaternion(q, self.euler_sequence, self.euler_frame)[0]
+            return self.angles_out(angles)
+        if form in ("axis_angle", "rotation_vector"):
+            axis, angle = axis_angle.from_quaternion(q)
+            if form == "rotation_vector":
+                return self.angles_out(axis * angle[..., None])
+            return clean(np.concatenate([axis, self.angles_out(angle)[..., None]], axis=-1))
+        if form == "mrp":
+            return clean(mrp.from_quaternion(q))
+        assert form == "davenport" and self.davenport is not None  # the schema ensures it
+        return self.angles_out(davenport.from_quaternion(q, *self.davenport)[0])
+
+    def squared_angles_out(self, radians2: Array) -> Array:
+        """Squared angles (a covariance of rotation vectors) in the response's unit squared."""
+        return clean(radians2 * _RAD**2 if self.unit == "deg" else radians2)
 
 
 def _scaled(v: tuple[float, float, float], scale: float) -> tuple[float, float, float]:
@@ -369,6 +438,8 @@ def _directed(v: tuple[float, ...]) -> bool:
 def _group_key(rotation: RotationIn) -> tuple[Any, ...]:
     if isinstance(rotation, EulerIn):
         return (EulerIn, rotation.sequence, rotation.frame)
+    if isinstance(rotation, DavenportIn):
+        return (DavenportIn, rotation.frame)
     if isinstance(rotation, MatrixIn):
         return (MatrixIn, rotation.orthonormalize)
     return (type(rotation),)
@@ -397,4 +468,20 @@ def resolve(request: ConventionsIn) -> Conventions:
         euler_sequence=sequence,
         euler_frame=frame,
         basis=basis,
+        davenport=_davenport_axes(request, basis),
     )
+
+
+def _davenport_axes(
+    request: ConventionsIn, basis: axes.ChangeOfBasis | None
+) -> tuple[Array, EulerFrame] | None:
+    """The 'davenport' output's axes, checked (422 at body.davenport.axes), normalised and
+    re-expressed in the output coordinates as the directions they are, and its frame."""
+    if not isinstance(request, DavenportOutput) or "davenport" not in request.model_fields_set:
+        return None
+    spec = request.davenport
+    try:
+        n = davenport.check_axes(spec.axes)
+    except RotationError as exc:
+        raise domain_problem(exc, ("body", "davenport", "axes", *exc.index)) from None
+    return (basis.points(n) if basis else n), spec.frame

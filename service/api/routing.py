@@ -72,13 +72,21 @@ AppSettings = Annotated[Settings, Depends(app_settings)]
 @dataclass(frozen=True)
 class Binary:
     """An operation whose request field ``field`` may arrive as the binary body, an
-    (n, ``columns``) float64 array, and whose answer may be one array, ``result(payload)``."""
+    (n, ``columns``) float64 array, and whose answer may be one array, ``result(payload)``.
+
+    ``answer``, if given, is called instead of the handler (with the same arguments) when the
+    client asks for a binary answer, and ``result`` reads the array from what it returns: an
+    operation whose JSON answer is not a plain array of numbers builds the array directly
+    rather than rendering JSON values first."""
 
     result: Callable[[Any], Array]
     example: str  #: a curl command, for the description
     shape: str = "shape (n, 3)"  #: of the answer, for the description
     field: str = "points"
     columns: int = 3
+    items: str = "the points"  #: what the binary body holds, for the description
+    row: str = "x y z per point"  #: the columns of one row, for the description
+    answer: Callable[..., Any] | None = None
 
 
 def binary_example(path: str, request: str) -> str:
@@ -186,8 +194,9 @@ class OperationRoute(APIRoute):
         binary = self.serving.binary
         if binary is not None:
             kwargs["description"] = (kwargs.get("description") or "") + BINARY_DOC.format(
-                result=binary.shape, example=binary.example
-            )
+                result=binary.shape, example=binary.example, items=binary.items,
+                columns=binary.columns, row=binary.row,
+            )  # fmt: skip
         super().__init__(path, endpoint, **kwargs)
         dependant = self.dependant
         if (
@@ -308,13 +317,16 @@ class OperationRoute(APIRoute):
         kwargs = {self.body_param.name: body}
         if self.settings_param:
             kwargs[self.settings_param] = settings
+        binary = self.serving.binary
+        endpoint = self.endpoint
+        if answer is not None and binary is not None and binary.answer is not None:
+            endpoint = binary.answer
         try:
             # NumPy overflow is refused where results are rendered; a warning would be noise.
             with np.errstate(all="ignore"):
-                payload = self.endpoint(**kwargs)
+                payload = endpoint(**kwargs)
         except RotationError as exc:
             raise self.locate(exc, body) from None
-        binary = self.serving.binary
         if answer is None or binary is None:
             return orjson.dumps(payload, default=_contiguous, option=NUMPY), JSON_MEDIA_TYPE, {}
         headers = {"X-Conventions": orjson.dumps(payload.get("conventions", {})).decode()}
@@ -373,12 +385,12 @@ def _contiguous(value: Any) -> Any:
 
 BINARY_DOC = """
 
-**Binary arrays.** Instead of JSON, the points may be the body as a NumPy `.npy` array
-(`Content-Type: application/x-npy`, float64, shape (n, 3)) or as raw little-endian float64
-(`application/octet-stream`, x y z per point), with the other fields as a JSON object in the
+**Binary arrays.** Instead of JSON, {items} may be the body as a NumPy `.npy` array
+(`Content-Type: application/x-npy`, float64, shape (n, {columns})) or as raw little-endian
+float64 (`application/octet-stream`, {row}), with the other fields as a JSON object in the
 `request` query parameter. `Accept: application/x-npy` (or `application/octet-stream`) answers
 with the result in that format ({result}), and the conventions in the `X-Conventions` header.
-For example, with `points.npy` written by `numpy.save`:
+For example, with the array written by `numpy.save`:
 
     {example}
 """

@@ -146,8 +146,8 @@ def test_limits_and_overflow(small_client: TestClient, client: TestClient) -> No
             "non-finite-result")  # fmt: skip
 
 
-def test_binary_only_where_points_are(client: TestClient) -> None:
-    r = client.post("/v1/convert", content=npy(POINTS), headers={"content-type": NPY})
+def test_binary_only_where_arrays_are(client: TestClient) -> None:
+    r = client.post("/v1/compose", content=npy(POINTS), headers={"content-type": NPY})
     problem(r, 415, "unsupported-media-type")
     assert r.headers["accept-post"] == "application/json"
     r = client.post("/v1/rotate", content=b"x", headers={"content-type": "text/csv"})

@@ -33,8 +33,10 @@ def convert(client: TestClient, body: dict[str, Any]) -> dict[str, Any]:
 def test_single_cardan_to_every_form(client: TestClient) -> None:
     out = convert(client, {"rotation": {"type": "cardan", "angles": [0.1, 0.2, 0.3]}})
     rot = out["rotation"]
-    assert set(rot) == {"quaternion", "matrix", "cardan", "euler", "axis_angle", "rotation_vector"}
+    assert set(rot) == {"quaternion", "matrix", "cardan", "euler", "axis_angle", "rotation_vector",
+                        "mrp"}  # fmt: skip  # and "davenport" only with its axes
     ref = Rotation.from_euler("xyz", [0.1, 0.2, 0.3])
+    np.testing.assert_allclose(rot["mrp"], ref.as_mrp(), atol=1e-15)
     np.testing.assert_allclose(np.array(rot["matrix"]), ref.as_matrix().T, atol=1e-15)  # row
     assert rotation_distance(quat(rot["quaternion"]), ref.as_quat()[[3, 0, 1, 2]]) < 1e-15
     np.testing.assert_allclose(rot["cardan"]["angles"], [0.1, 0.2, 0.3], atol=1e-15)

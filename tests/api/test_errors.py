@@ -145,7 +145,7 @@ def test_wrong_top_level_json_is_422(client: TestClient) -> None:
 @pytest.mark.parametrize("content_type", ["text/plain", "application/x-www-form-urlencoded", None])
 def test_wrong_content_type_is_415(client: TestClient, content_type: str | None) -> None:
     headers = {"content-type": content_type} if content_type else {}
-    r = client.post("/v1/convert", content=b'{"rotation": {}}', headers=headers)
+    r = client.post("/v1/compose", content=b'{"rotations": []}', headers=headers)
     body = problem(r, 415, "unsupported-media-type")
     assert body["errors"][0]["loc"] == ["header", "content-type"]
     assert r.headers["accept-post"] == "application/json"
@@ -230,6 +230,13 @@ DOMAIN_ERRORS: dict[str, tuple[str, dict[str, Any]] | None] = {
             [0.0, 1.832, 3.291, 4.702, 4.759],
             [[-0.57, 0.32, 0.53], [0.96, 0.57, -0.48], [-1.09, 2.25, 0.25], [-0.18, -0.12, -0.11],
              [-0.13, 2.25, -0.6]], strict=True)]}),
+    "length-mismatch": ("/v1/align", {"source": [[1, 0, 0], [0, 1, 0]], "target": [[1, 0, 0]]}),
+    "invalid-weights": ("/v1/mean", {"rotations": [ROT, ROT], "weights": [0, 0]}),
+    "not-unique": ("/v1/mean", {"rotations": [ROT, {"type": "axis_angle", "axis": [0, 0, 1],
+                                                      "angle": 3.141592653589793}]}),
+    "invalid-davenport-axes": ("/v1/convert", {"rotation": {
+        "type": "davenport", "axes": [[1, 0, 0], [1, 1, 0], [0, 0, 1]], "frame": "extrinsic",
+        "angles": [0, 0, 0]}}),
     "invalid-inertia": ("/v1/rigid-body", {"inertia": [[1, 0.5, 0], [0, 2, 0], [0, 0, 3]],
                                            "omega": [0, 0, 1], "dt": 0.1, "steps": 1}),
 }  # fmt: skip

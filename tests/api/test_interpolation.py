@@ -313,3 +313,84 @@ def test_identical_keys_a_hair_apart_are_identity_frames(client: TestClient) -> 
         identity = {"w": 1.0, "x": 0.0, "y": 0.0, "z": 0.0}
         assert [f["rotation"]["quaternion"] for f in out["frames"]] == [identity] * 4
         assert all(f["angular_velocity"] == [0.0, 0.0, 0.0] for f in out["frames"])
+
+
+@pytest.mark.parametrize("frame", ["world", "body"])
+@pytest.mark.parametrize("unit", ["rad", "deg"])
+def test_spline_angular_acceleration_matches_scipy(
+    client: TestClient, frame: str, unit: str
+) -> None:
+    q = random_quaternions(6, 24)
+    times = np.array([0.0, 0.4, 1.0, 2.2, 2.5, 4.0])
+    samples = np.linspace(0, 4, 41)
+    body = {"preset": "scipy", "unit": unit, "keys": keys_of(times, q),
+            "times": samples.tolist(), "method": "spline", "to": ["quaternion"],
+            "angular_velocity_frame": frame}  # fmt: skip
+    frames = post(client, "/v1/keyframes", body)["frames"]
+    spline = SettledSpline(times, Rotation.from_quat(q[:, [1, 2, 3, 0]]))
+    body_acceleration = spline(samples, 2)  # scipy's is the body-frame dω/dt
+    expected = body_acceleration if frame == "body" else spline(samples).apply(body_acceleration)
+    scale = np.rad2deg(1) if unit == "deg" else 1.0
+    got = np.array([f["angular_acceleration"] for f in frames])
+    np.testing.assert_allclose(got, expected * scale, atol=1e-9 * scale * np.abs(expected).max())
+
+
+def test_angular_acceleration_only_for_the_spline_and_zero_outside(client: TestClient) -> None:
+    q = random_quaternions(3, 25)
+    keys = keys_of([0, 1, 2], q)
+    for method in ("slerp", "nlerp", "cardan_lerp"):
+        frames = post(client, "/v1/keyframes", {"keys": keys, "times": [0.5], "method": method,
+                                                "to": ["quaternion"]})["frames"]  # fmt: skip
+        assert "angular_acceleration" not in frames[0]
+    for extrapolation in ("clamp", "extrapolate"):
+        frames = post(client, "/v1/keyframes", {"keys": keys, "times": [-1, 1.5, 3],
+                      "method": "spline", "extrapolation": extrapolation,
+                      "to": ["quaternion"]})["frames"]  # fmt: skip
+        assert frames[0]["angular_acceleration"] == frames[2]["angular_acceleration"] == [0, 0, 0]
+        assert np.abs(frames[1]["angular_acceleration"]).max() > 0
+
+
+def test_keyframes_carry_points(client: TestClient) -> None:
+    points = [[1, 0, 0], [0, 2, 3]]
+    keys = [{"time": 0, "rotation": IDENTITY}, {"time": 2, "rotation": Z90}]
+    body = {"unit": "deg", "keys": keys, "times": [1, 2], "points": points,
+            "output_handedness": "right", "to": ["quaternion"]}  # fmt: skip
+    frames = post(client, "/v1/keyframes", body)["frames"]
+    for frame, angle in zip(frames, (45, 90), strict=True):
+        rotation = {"type": "axis_angle", "axis": [0, 0, 1], "angle": angle}
+        rotated = post(client, "/v1/rotate", {"unit": "deg", "rotation": rotation,
+                       "points": points, "output_handedness": "right"})["points"]  # fmt: skip
+        np.testing.assert_allclose(frame["points"], rotated, atol=1e-15)
+    assert post(client, "/v1/keyframes", {**body, "points": []})["frames"][0]["points"] == []
+    plain = post(client, "/v1/keyframes", {k: v for k, v in body.items() if k != "points"})
+    assert "points" not in plain["frames"][0]
+
+
+def test_keyframe_points_limits(tiny_client: TestClient) -> None:
+    keys = [{"time": 0, "rotation": IDENTITY}, {"time": 1, "rotation": Z90}]
+    error = problem(tiny_client.post("/v1/keyframes", json={"keys": keys, "times": [0],
+                    "points": [[0, 0, 0]] * 5}), 413, "limit-exceeded")  # fmt: skip
+    assert error["errors"][0]["loc"] == ["body", "points"]
+    body = {"keys": keys, "frame_rate": 3, "points": [[0, 0, 0]] * 4}  # 4 frames x 4 > 12
+    error = problem(tiny_client.post("/v1/keyframes", json=body), 413, "limit-exceeded")
+    assert error["errors"][0]["loc"] == ["body", "points"]
+
+
+def test_keyframe_points_as_binary(client: TestClient) -> None:
+    import io
+    import json
+
+    points = np.random.default_rng(26).normal(size=(7, 3))
+    buffer = io.BytesIO()
+    np.save(buffer, points)
+    request = {"keys": [{"time": 0, "rotation": IDENTITY}, {"time": 1, "rotation": Z90}],
+               "unit": "deg", "frame_rate": 4}  # fmt: skip
+    npy = "application/x-npy"
+    headers = {"content-type": npy, "accept": npy}
+    r = client.post("/v1/keyframes", params={"request": json.dumps(request)},
+                    content=buffer.getvalue(), headers=headers)  # fmt: skip
+    assert r.status_code == 200, r.text
+    got = np.load(io.BytesIO(r.content))
+    assert got.shape == (5, 7, 3)
+    expected = post(client, "/v1/keyframes", {**request, "points": points.tolist()})["frames"]
+    np.testing.assert_array_equal(got, np.array([f["points"] for f in expected]))

@@ -14,8 +14,14 @@ from service.core.errors import DavenportAxesError, RotationError, ZeroNormError
 
 from ..helpers import angle_difference, from_scipy, random_quaternions, rotation_distance, to_scipy
 
-Q = np.concatenate([random_quaternions(1000, 41), np.eye(4), -np.eye(4),
-                    [[np.cos(1e-9), np.sin(1e-9), 0, 0], [1e-9, 0, 1, 0]]])  # fmt: skip
+Q = np.concatenate(
+    [
+        random_quaternions(1000, 41),
+        np.eye(4),
+        -np.eye(4),
+        [[np.cos(1e-9), np.sin(1e-9), 0, 0], [1e-9, 0, 1, 0]],
+    ]
+)
 Q = Q / np.linalg.norm(Q, axis=1, keepdims=True)
 E = np.eye(3)
 

@@ -34,8 +34,9 @@ def test_align_matches_scipy(n: int, seed: int, weighted: bool) -> None:
     source, target, weights = noisy_pairs(n, seed)
     w = weights if weighted else None
     q, rssd, sensitivity = geometry.align(source, target, w)
-    R, their_rssd, their_sensitivity = Rotation.align_vectors(target, source, w,
-                                                              return_sensitivity=True)  # fmt: skip
+    R, their_rssd, their_sensitivity = Rotation.align_vectors(
+        target, source, w, return_sensitivity=True
+    )
     assert rotation_distance(q, from_scipy(R)) < 1e-12
     # scipy's rssd, Σ w(|t|² + |s|²) − 2 Σ σ, cancels; ours is from the residuals
     assert rssd == pytest.approx(their_rssd, rel=1e-9)
@@ -66,9 +67,15 @@ def test_align_is_exact_for_exact_data_and_scale_free() -> None:
 
 @pytest.mark.parametrize(
     ("source", "target"),
-    [([1, 0, 0], [0, 1, 0]), ([2, 0, 0], [0, 1, 0]), ([1, 2, 3], [1, 2, 3]),
-     ([1, 0, 0], [-1, 0, 0]), ([0.3, -0.2, 0.9], [-0.6, 0.4, -1.8]), ([1, 1e-9, 0], [-1, 0, 0])],
-)  # fmt: skip
+    [
+        ([1, 0, 0], [0, 1, 0]),
+        ([2, 0, 0], [0, 1, 0]),
+        ([1, 2, 3], [1, 2, 3]),
+        ([1, 0, 0], [-1, 0, 0]),
+        ([0.3, -0.2, 0.9], [-0.6, 0.4, -1.8]),
+        ([1, 1e-9, 0], [-1, 0, 0]),
+    ],
+)
 def test_one_pair_is_the_shortest_turn_as_in_scipy(
     source: list[float], target: list[float]
 ) -> None:
@@ -79,8 +86,9 @@ def test_one_pair_is_the_shortest_turn_as_in_scipy(
     assert sensitivity is None
     # it turns the direction of source onto that of target
     turned = to_scipy(q).apply(source)
-    np.testing.assert_allclose(turned / np.linalg.norm(turned),
-                               np.array(target) / np.linalg.norm(target), atol=1e-15)  # fmt: skip
+    np.testing.assert_allclose(
+        turned / np.linalg.norm(turned), np.array(target) / np.linalg.norm(target), atol=1e-15
+    )
 
 
 @pytest.mark.parametrize(
@@ -158,8 +166,11 @@ def test_a_balanced_mean_is_not_unique() -> None:
 
 def test_mean_weight_errors() -> None:
     q = random_quaternions(3, 6)
-    for weights, error in (([1, 2], LengthMismatchError), ([1, -1, 1], InvalidWeightsError),
-                           ([0, 0, 0], InvalidWeightsError)):  # fmt: skip
+    for weights, error in (
+        ([1, 2], LengthMismatchError),
+        ([1, -1, 1], InvalidWeightsError),
+        ([0, 0, 0], InvalidWeightsError),
+    ):
         with pytest.raises(error):
             geometry.mean(q, weights)
 

@@ -2,17 +2,19 @@
 
 from __future__ import annotations
 
-from typing import Annotated
+from typing import Annotated, Any
 
 import numpy as np
 from fastapi import APIRouter, Body
 
-from ...core import interpolation, quaternion
-from ..conventions import CONVENTIONS_DOC, resolve
+from ...config import Settings
+from ...core import Array, interpolation, quaternion
+from ..conventions import CONVENTIONS_DOC, Conventions, resolve
 from ..errors import INDEX, check_count, sources
 from ..openapi import PROBLEMS
 from ..routing import AppSettings, Binary, OperationRoute, binary_example, serving
 from ..schemas.interpolation import (
+    KeyFrameOut,
     KeyframesRequest,
     KeyframesResponse,
     SlerpFrame,
@@ -75,10 +77,14 @@ SLERP_EXAMPLES = {
         },
     },
 }
+
+
+def _frame_points(payload: Any) -> Array:
+    return np.stack([frame.get("points", np.empty((0, 3))) for frame in payload["frames"]])
+
+
 FRAME_POINTS = Binary(
-    result=lambda payload: np.stack(
-        [frame.get("points", np.empty((0, 3))) for frame in payload["frames"]]
-    ),
+    result=_frame_points,
     example=binary_example(
         "/v1/slerp",
         '{"start": {"type": "cardan", "angles": [0, 0, 0]}, '
@@ -86,6 +92,30 @@ FRAME_POINTS = Binary(
     ),
     shape="shape (frames, n, 3): every frame's points",
 )
+KEYFRAME_POINTS = Binary(
+    result=_frame_points,
+    example=binary_example(
+        "/v1/keyframes",
+        '{"keys": [{"time": 0, "rotation": {"type": "cardan", "angles": [0, 0, 0]}}, '
+        '{"time": 1, "rotation": {"type": "cardan", "angles": [0, 0, 1]}}], "frame_rate": 4}',
+    ),
+    shape="shape (frames, n, 3): every frame's points",
+)
+
+
+def _carried(body: SlerpRequest | KeyframesRequest, frames: int, settings: Settings) -> bool:
+    """Whether the frames carry points; their limits checked before any work."""
+    if "points" not in body.model_fields_set:
+        return False
+    n = len(body.points)
+    check_count(n, settings.max_points, ("body", "points"), "points")
+    check_count(frames * n, settings.max_frame_points, ("body", "points"), "frame points")
+    return True
+
+
+def _frame_points_of(conv: Conventions, q: Array, points: Array) -> Array:
+    """Every frame's points in one batched rotation: (frames, points, 3)."""
+    return conv.points_out(quaternion.apply(q[:, None, :], conv.points(points)[None]))
 
 
 @router.post(
@@ -114,11 +144,7 @@ def slerp(
     else:
         check_count(len(body.times), settings.max_frames, ("body", "times"), "frames")
         times = np.array(body.times)
-    carry = "points" in body.model_fields_set
-    if carry:
-        n = len(body.points)
-        check_count(n, settings.max_points, ("body", "points"), "points")
-        check_count(len(times) * n, settings.max_frame_points, ("body", "points"), "frame points")
+    carry = _carried(body, len(times), settings)
     ends = conv.rotations([body.start, body.end], [("body", "start"), ("body", "end")], settings)
     q, _ = interpolation.sample(
         ends, [0.0, 1.0], times, method=body.method, extrapolation=body.extrapolation,
@@ -129,9 +155,8 @@ def slerp(
         {"t": t, "rotation": r, "angle": a}
         for t, r, a in zip(times.tolist(), conv.render(q, body.to), angles, strict=True)
     ]
-    if carry:  # every frame's points in one batched rotation: (frames, points, 3)
-        points = conv.points_out(quaternion.apply(q[:, None, :], conv.points(body.points)[None]))
-        for frame, p in zip(frames, points, strict=True):
+    if carry:
+        for frame, p in zip(frames, _frame_points_of(conv, q, body.points), strict=True):
             frame["points"] = p
     return {
         "frames": frames,
@@ -182,13 +207,29 @@ KEYFRAMES_EXAMPLES = {
     "velocity jumps at keys), `spline` (C2: scipy's RotationSpline, a cubic in rotation-vector "
     "space with continuous angular velocity and acceleration), `nlerp`, or `cardan_lerp` "
     "(comparison only). Every frame carries its angular velocity, in the angle unit per unit of "
-    "time, about the world axes (default) or the body's own (`angular_velocity_frame`).\n"
+    "time, about the world axes (default) or the body's own (`angular_velocity_frame`); spline "
+    "frames also their `angular_acceleration` (dω/dt, same frame, the angle unit per unit of "
+    "time squared; 0 outside the keys with `clamp` or `extrapolate`). With `points`, every "
+    "frame also carries them rotated by its rotation, as in /v1/slerp.\n\n"
+    "**Spline.** The angular rates at the keys come from scipy's fixed-point iteration. scipy "
+    "stops it after 10 solves, settled or not, and then silently returns a spline whose "
+    "angular acceleration jumps at the keys; here it goes on (up to 100 solves) while scipy's "
+    "own test fails, so where scipy's 10 solves settle the answers are scipy's, and where "
+    "they do not the answer is the spline scipy defines. A timeline whose iteration never "
+    "settles (keys that turn too much for their spacing: the acceleration would still jump "
+    "by more than 1e-3 of its size at a key) is a 422 `spline-diverged` naming that key.\n"
     + INTERPOLATION_DOC,
     responses=PROBLEMS,
 )
 @serving(
-    # up to max_keys keys (a spline solve) and max_frames rendered frames
-    offload=lambda b: len(b.keys) > 500 or len(b.times) > 500 or "frame_rate" in b.model_fields_set,
+    binary=KEYFRAME_POINTS,
+    # up to max_keys keys (a spline solve) and max_frames rendered frames (with their points)
+    offload=lambda b: (
+        len(b.keys) > 500
+        or len(b.times) > 500
+        or "frame_rate" in b.model_fields_set
+        or len(b.times) * len(b.points) > 100_000
+    ),
 )
 def keyframes(
     body: Annotated[KeyframesRequest, Body(openapi_examples=KEYFRAMES_EXAMPLES)],
@@ -206,19 +247,28 @@ def keyframes(
             count = interpolation.frame_count(stop - start, body.frame_rate)
             check_count(count, settings.max_frames, ("body", "frame_rate"), "frames")
             times = interpolation.frame_times(start, stop, body.frame_rate)
+        carry = _carried(body, len(times), settings)
         locs = [("body", "keys", i, "rotation") for i in range(len(body.keys))]
         keys = conv.rotations([k.rotation for k in body.keys], locs, settings)
-        q, omega = interpolation.sample(
+        q, omega, alpha = interpolation.evaluate(
             keys, key_times, times, method=body.method, extrapolation=body.extrapolation
         )
-    if body.angular_velocity_frame == "world":
+    if body.angular_velocity_frame == "world":  # d/dt (q ω q̄) = q α q̄: the same rotation
         omega = quaternion.apply(q, omega)
+        alpha = None if alpha is None else quaternion.apply(q, alpha)
     velocities = conv.angles_out(omega).tolist()
+    frames: list[KeyFrameOut] = [
+        {"time": t, "rotation": r, "angular_velocity": w}
+        for t, r, w in zip(times.tolist(), conv.render(q, body.to), velocities, strict=True)
+    ]
+    if alpha is not None:
+        for frame, a in zip(frames, conv.angles_out(alpha).tolist(), strict=True):
+            frame["angular_acceleration"] = a
+    if carry:
+        for frame, p in zip(frames, _frame_points_of(conv, q, body.points), strict=True):
+            frame["points"] = p
     return {
-        "frames": [
-            {"time": t, "rotation": r, "angular_velocity": w}
-            for t, r, w in zip(times.tolist(), conv.render(q, body.to), velocities, strict=True)
-        ],
+        "frames": frames,
         "method": body.method,
         "extrapolation": body.extrapolation,
         "angular_velocity_frame": body.angular_velocity_frame,

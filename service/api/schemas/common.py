@@ -17,7 +17,7 @@ The vocabularies (Euler sequences, frames, vector conventions, ...) are the core
 from __future__ import annotations
 
 from itertools import chain
-from typing import Annotated, Any, Literal, TypeVar
+from typing import Annotated, Any, Literal, Self, TypeVar
 
 import numpy as np
 from pydantic import (
@@ -27,9 +27,11 @@ from pydantic import (
     FailFast,
     Field,
     GetCoreSchemaHandler,
+    GetJsonSchemaHandler,
     PlainValidator,
     ValidationError,
     WithJsonSchema,
+    model_validator,
 )
 from pydantic_core import InitErrorDetails, PydanticCustomError, core_schema
 from typing_extensions import TypedDict
@@ -59,7 +61,9 @@ Handedness = axes.Handedness
 CompositionFrame = quaternion.Frame
 Unit = Literal["rad", "deg"]
 Preset = Literal["dxlib", "directx", "opengl", "scipy", "ros"]
-OutputForm = Literal["quaternion", "matrix", "cardan", "euler", "axis_angle", "rotation_vector"]
+OutputForm = Literal[
+    "quaternion", "matrix", "cardan", "euler", "axis_angle", "rotation_vector", "mrp", "davenport"
+]
 OUTPUT_FORMS: tuple[OutputForm, ...] = (
     "quaternion",
     "matrix",
@@ -67,6 +71,8 @@ OUTPUT_FORMS: tuple[OutputForm, ...] = (
     "euler",
     "axis_angle",
     "rotation_vector",
+    "mrp",
+    "davenport",
 )
 
 
@@ -83,7 +89,13 @@ def _no_default(schema: dict[str, Any]) -> None:
 def exactly_one(model: BaseModel, first: str, second: str) -> None:
     """For a model validator: a 422 at ``second`` when both fields are given, at ``first``
     (missing) when neither is. The JSON schema says the same with a ``oneOf`` of ``required``."""
-    given = [name for name in (first, second) if name in model.model_fields_set]
+    # A field that arrived as the binary body holds an array (the route's fields model,
+    # routing.OperationRoute._fields_model, defaults it to one): it counts as given.
+    given = [
+        name
+        for name in (first, second)
+        if name in model.model_fields_set or isinstance(getattr(model, name), np.ndarray)
+    ]
     if len(given) == 1:
         return
     if given:
@@ -212,13 +224,96 @@ class MatrixIn(Strict):
     )
 
 
+class MrpIn(Strict):
+    """Modified Rodrigues parameters: axis times tan(angle / 4). Dimensionless (`unit` does not
+    apply); any finite vector (p and its shadow −p/|p|² are the same rotation)."""
+
+    type: Literal["mrp"]
+    vector: Vec3
+
+
+class DavenportIn(Strict):
+    """Davenport angles: turns about three given axes, each perpendicular to the next (scipy's
+    from_davenport). The axes are in the request's coordinates, any non-zero lengths."""
+
+    type: Literal["davenport"]
+    axes: Mat3 = Field(
+        description="Three axes, one per row; the first and second, and the second and third, "
+        "perpendicular to within 1e-7 once normalised (the first and third at any angle)."
+    )
+    frame: EulerFrame = Field(
+        description="'extrinsic': about the fixed axes, the first axis first; 'intrinsic': "
+        "about the body's axes as they move."
+    )
+    angles: Vec3 = Field(description="Angles in axis order, in the request's unit.")
+
+
 #: The identity rotation, the default of optional rotation fields.
 IDENTITY = CardanIn(type="cardan", angles=(0.0, 0.0, 0.0))
 
 RotationIn = Annotated[
-    CardanIn | EulerIn | AxisAngleIn | RotationVectorIn | QuaternionIn | MatrixIn,
+    CardanIn
+    | EulerIn
+    | AxisAngleIn
+    | RotationVectorIn
+    | QuaternionIn
+    | MatrixIn
+    | MrpIn
+    | DavenportIn,
     Field(discriminator="type"),
 ]
+
+
+# --- the Davenport output: its axes and frame ------------------------------------------------
+
+
+class DavenportSpec(Strict):
+    """Which Davenport angles to output."""
+
+    axes: Mat3 = Field(
+        description="Three axes, one per row, in the request's coordinates (re-expressed in the "
+        "output's); the first and second, and the second and third, perpendicular."
+    )
+    frame: EulerFrame
+
+
+_XYZ_EXTRINSIC = DavenportSpec(axes=((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)),
+                               frame="extrinsic")  # fmt: skip
+#: In the JSON schema: `to` may hold "davenport" only when the request says which angles.
+_DAVENPORT_NEEDS_AXES = [
+    {"required": ["davenport"]},
+    {"properties": {"to": {"items": {"not": {"const": "davenport"}}}}},
+]
+
+
+class DavenportOutput(Strict):
+    """The `davenport` field of requests that answer rotations in the forms of `to`: the
+    Davenport output is given only with it (and is then part of the default `to`)."""
+
+    davenport: DavenportSpec = Field(
+        default_factory=lambda: _XYZ_EXTRINSIC,
+        description="Axes and frame of the 'davenport' output, which is given only when this "
+        "is (and then by default).",
+        json_schema_extra=_no_default,
+    )
+
+    @model_validator(mode="after")
+    def _davenport_needs_axes(self) -> Self:
+        given = self.model_fields_set
+        if "davenport" in getattr(self, "to", ()) and "to" in given and "davenport" not in given:
+            detail = InitErrorDetails(type="missing", loc=("davenport",), input={})
+            raise ValidationError.from_exception_data(type(self).__name__, [detail])
+        return self
+
+    @classmethod
+    def __get_pydantic_json_schema__(
+        cls, schema: core_schema.CoreSchema, handler: GetJsonSchemaHandler
+    ) -> dict[str, Any]:
+        json_schema = handler(schema)
+        target = handler.resolve_ref_schema(json_schema)
+        if "to" in target.get("properties", {}):
+            target["anyOf"] = _DAVENPORT_NEEDS_AXES
+        return json_schema
 
 
 # --- conventions ------------------------------------------------------------------------------
@@ -267,7 +362,7 @@ class ConventionsIn(Strict):
     )
 
 
-class RotationRequest(ConventionsIn):
+class RotationRequest(ConventionsIn, DavenportOutput):
     """A request whose answer contains rotations."""
 
     to: FastList[OutputForm] = Field(
@@ -315,6 +410,23 @@ class AxisAngleOut(TypedDict):
     angle: Annotated[float, Field(description="In [0, π] (or [0, 180] in degrees).")]
 
 
+class DavenportOut(TypedDict):
+    axes: Annotated[
+        Matrix3Out, Field(description="The request's axes, unit length, in the output's axes.")
+    ]
+    frame: EulerFrame
+    angles: Annotated[
+        Floats3, Field(description="In axis order, each in [−π, π) (scipy's as_davenport).")
+    ]
+    gimbal_lock: Annotated[
+        bool,
+        Field(
+            description="The middle turn is within 1e-7 rad of its singular values; the third "
+            "angle is then set to 0."
+        ),
+    ]
+
+
 class RotationOut(TypedDict, total=False):
     """A rotation in the forms requested by ``to``."""
 
@@ -324,6 +436,11 @@ class RotationOut(TypedDict, total=False):
     euler: EulerOut
     axis_angle: AxisAngleOut
     rotation_vector: Floats3
+    mrp: Annotated[
+        Floats3,
+        Field(description="Modified Rodrigues parameters, axis · tan(angle/4), |p| <= 1."),
+    ]
+    davenport: DavenportOut
 
 
 class EulerSpecOut(TypedDict):

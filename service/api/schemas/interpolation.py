@@ -109,8 +109,12 @@ class KeyframesRequest(RotationRequest):
     extrapolation: interpolation.Extrapolation = Field("error", description=EXTRAPOLATION_DOC)
     angular_velocity_frame: CompositionFrame = Field(
         "world",
-        description="Frame of the reported angular velocity: 'world' (fixed axes) or 'body' "
-        "(the rotating body's own axes).",
+        description="Frame of the reported angular velocity (and, for the spline, angular "
+        "acceleration): 'world' (fixed axes) or 'body' (the rotating body's own axes).",
+    )
+    points: PointsIn = Field(
+        default_factory=lambda: np.empty((0, 3)),
+        description="If given, every frame also carries these points rotated by its rotation.",
     )
 
     @model_validator(mode="after")
@@ -157,6 +161,21 @@ class KeyFrameOut(TypedDict):
         Field(
             description="In `angular_velocity_frame`, in the request's angle unit per unit of time."
         ),
+    ]
+    angular_acceleration: NotRequired[
+        Annotated[
+            Floats3,
+            Field(
+                description="The spline only: dω/dt in `angular_velocity_frame`, in the angle "
+                "unit per unit of time squared (0 outside the keys with clamp or extrapolate)."
+            ),
+        ]
+    ]
+    points: NotRequired[
+        Annotated[
+            PointsOut,
+            Field(description="The request's points rotated by this frame (if points were given)."),
+        ]
     ]
 
 

@@ -14,6 +14,7 @@ from .common import (
     CompositionFrame,
     ConventionsIn,
     ConventionsOut,
+    DavenportOutput,
     FastList,
     FiniteFloat,
     Floats3,
@@ -56,7 +57,7 @@ class TrajectoryStep(Strict):
     )
 
 
-class TrajectoryRequest(ConventionsIn):
+class TrajectoryRequest(ConventionsIn, DavenportOutput):
     points: PointsIn = Field(description="Points (x, y, z) in the input handedness.")
     steps: FastList[TrajectoryStep] = Field(min_length=1, description="Applied in order.")
     method: motion.Method = Field(
