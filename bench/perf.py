@@ -5,12 +5,15 @@ same run on the same machine. Targets (issue 6) are printed beside the ratios; n
 
 1. Core vs scipy.spatial.transform in the same process, N = 1, 1e3, 1e6: Euler -> matrix,
    quaternion -> Euler, one rotation applied to N points, slerp to N frames, composition of two
-   batches of N rotations.
+   batches of N rotations, quaternion -> MRP and -> Davenport angles, the mean of N rotations,
+   aligning N vector pairs, N seeded random rotations.
 2. HTTP against a real uvicorn (1 worker) on loopback:
    - single-rotation /v1/convert requests/s at 32 concurrent connections, as a fraction of a
      bare hello-world route on the same server;
    - /v1/rotate with 1e3, 1e5 and 1e6 points as JSON and as binary .npy, against the floor of
-     orjson parse + NumPy + orjson dump measured in the same run.
+     orjson parse + NumPy + orjson dump measured in the same run;
+   - /v1/convert of a batch of 1e4 quaternions to matrices, binary .npy in and out against
+     JSON.
 3. Small requests under wrk, an outside load generator (1 thread, 32 connections; server and
    wrk on different CPUs where there are two), as requests/s relative to the service's own
    GET /healthz on the same server (the same middleware), or, for JSON rotate, to the same work
@@ -42,7 +45,7 @@ import numpy as np
 import orjson
 from scipy.spatial.transform import Rotation, Slerp
 
-from service.core import euler, interpolation, matrix, quaternion
+from service.core import davenport, euler, geometry, interpolation, matrix, mrp, quaternion
 
 from .client import Request, exchange, get, post, run_load, server
 
@@ -106,6 +109,26 @@ def core_rows_at(n: int) -> list[Row]:
     rows.append(("compose two batches of N", size,
                  median_time(lambda: quaternion.multiply(p, q), reps),
                  median_time(lambda: p_scipy * scipy_q, reps), ""))  # fmt: skip
+    rows.append(("quaternion -> MRP", size, median_time(lambda: mrp.from_quaternion(q), reps),
+                 median_time(lambda: scipy_q.as_mrp(), reps), ""))  # fmt: skip
+    axes = np.array([[1.0, 2, 0], [-2, 1, 0], [1, 2, 1.5]])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # scipy's gimbal-lock warning
+        rows.append(("quaternion -> Davenport", size,
+                     median_time(lambda: davenport.from_quaternion(q, axes, "intrinsic"), reps),
+                     median_time(lambda: scipy_q.as_davenport(axes, "intrinsic"), reps),
+                     ""))  # fmt: skip
+    rows.append(("mean of N rotations", size, median_time(lambda: geometry.mean(q), reps),
+                 median_time(lambda: scipy_q.mean(), reps), ""))  # fmt: skip
+    target = points @ matrix.from_quaternion(q[0], vectors="row") + 0.01
+    rows.append(("align N vector pairs", size,
+                 median_time(lambda: geometry.align(points, target), reps),
+                 median_time(lambda: Rotation.align_vectors(target, points), reps),
+                 ""))  # fmt: skip
+    rows.append(("N random rotations (seeded)", size,
+                 median_time(lambda: geometry.random(n, 0), reps),
+                 median_time(lambda: Rotation.random(n, rng=np.random.default_rng(0)), reps),
+                 ""))  # fmt: skip
     return rows
 
 
@@ -166,6 +189,20 @@ def http_rows(port: int, sizes: list[int], seconds: float) -> list[Row]:
             t_binary = median_time(call(as_npy), reps)
             rows.append(("rotate binary .npy vs JSON", size, t_binary, t_json,
                          "<= 0.1 at 1e6"))  # fmt: skip
+
+        # a batch of quaternions to matrices, up to the batch limit: .npy in and out vs JSON
+        m = min(max(sizes), 10_000)
+        quaternions = rng.normal(size=(m, 4))
+        rotations = [dict(zip("wxyz", row, strict=True)) | {"type": "quaternion"}
+                     for row in quaternions.tolist()]  # fmt: skip
+        as_json = post("json", "/v1/convert", orjson.dumps({"rotations": rotations,
+                                                            "to": ["matrix"]}))  # fmt: skip
+        path = "/v1/convert?" + urlencode({"request": json.dumps({"to": ["matrix"]})})
+        as_npy = post("npy", path, npy(quaternions), content_type="application/x-npy",
+                      accept="application/x-npy")  # fmt: skip
+        t_json = median_time(call(as_json), 15)
+        rows.append(("convert N quaternions -> matrices: .npy vs JSON", f"{m:.0e}",
+                     median_time(call(as_npy), 15), t_json, ""))  # fmt: skip
     return rows
 
 

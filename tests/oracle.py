@@ -14,7 +14,17 @@ import warnings
 import numpy as np
 from scipy.spatial.transform import RigidTransform, Rotation, Slerp
 
-from service.core import axis_angle, euler, interpolation, matrix, quaternion, transform
+from service.core import (
+    axis_angle,
+    davenport,
+    euler,
+    geometry,
+    interpolation,
+    matrix,
+    mrp,
+    quaternion,
+    transform,
+)
 from service.core.euler import SEQUENCES
 
 from .helpers import (
@@ -27,7 +37,7 @@ from .helpers import (
 )
 
 N = 1000
-FRAMES = ("extrinsic", "intrinsic")
+FRAMES: tuple[euler.Frame, ...] = ("extrinsic", "intrinsic")
 
 
 def scipy_seq(sequence: str, frame: str) -> str:
@@ -118,9 +128,9 @@ def measure() -> dict[str, float]:
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore", UserWarning)  # scipy's gimbal-lock warning
                     expected = rot.as_euler(s)
-                got, _ = euler.from_quaternion(qq, sequence, frame)  # type: ignore[arg-type]
+                got, _ = euler.from_quaternion(qq, sequence, frame)
                 record(f"quaternion->euler{label}", angle_difference(got, expected).max(1))
-                back = euler.to_quaternion(expected, sequence, frame)  # type: ignore[arg-type]
+                back = euler.to_quaternion(expected, sequence, frame)
                 record(
                     f"euler->quaternion{label}",
                     rotation_distance(back, from_scipy(Rotation.from_euler(s, expected))),
@@ -171,6 +181,49 @@ def measure() -> dict[str, float]:
         np.abs(transform.apply(rigid, points[::-1], vectors="column")
                - RigidTransform.from_matrix(rigid).apply(points[::-1])).max(1),
     )  # fmt: skip
+
+    # MRP and Davenport angles (axes 0 ⊥ 1 ⊥ 2, the first and last at an angle; z-x-z)
+    half = q[:, 0] == 0  # a half turn has two MRP, ±p: ours follows the canonical sign
+    record("quaternion->mrp", np.abs(mrp.from_quaternion(q[~half]) - R[~half].as_mrp()).max(1))
+    p = R.as_mrp() * rng.uniform(0.1, 10, size=(len(q), 1))  # the shadow set too
+    record(
+        "mrp->quaternion", rotation_distance(mrp.to_quaternion(p), from_scipy(Rotation.from_mrp(p)))
+    )
+    for axes in (
+        np.array([[1.0, 2, 0], [-2, 1, 0], [1, 2, 1.5]]),
+        np.array([[0.0, 0, 1], [1, 0, 0], [0, 0, 1]]),
+    ):
+        for frame in FRAMES:
+            ours, _ = davenport.from_quaternion(q, axes, frame)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # scipy's gimbal-lock warning
+                theirs = R.as_davenport(axes, frame)
+            record("quaternion->davenport", angle_difference(ours, theirs).max(1))
+            back = davenport.to_quaternion(axes, theirs, frame)
+            expected = from_scipy(Rotation.from_davenport(axes, frame, theirs))
+            record("davenport->quaternion", rotation_distance(back, expected))
+
+    # geometry: align (noisy weighted pairs), mean, random with a seed
+    source = rng.normal(size=(100, 3)) * 3
+    target = R[0].apply(source) + 0.01 * rng.normal(size=(100, 3))
+    weights = rng.uniform(0.1, 2, size=100)
+    aligned, rssd, sensitivity = geometry.align(source, target, weights)
+    theirs_r, _, theirs_s = Rotation.align_vectors(target, source, weights, True)
+    record("align: rotation", rotation_distance(aligned, from_scipy(theirs_r)))
+    residual = target - theirs_r.apply(source)
+    exact = np.sqrt(np.sum(weights * np.sum(residual**2, 1)))
+    record("align: rssd (relative, vs the residuals)", np.array(abs(rssd / exact - 1)))
+    assert sensitivity is not None
+    record("align: sensitivity (relative)", np.abs(sensitivity / theirs_s - 1))
+    w = rng.uniform(0, 2, size=len(q))
+    record("mean (weighted)", rotation_distance(geometry.mean(q, w), from_scipy(R.mean(w))))
+    record(
+        "random (seeded)",
+        rotation_distance(
+            geometry.random(1000, 7),
+            from_scipy(Rotation.random(1000, rng=np.random.default_rng(7))),
+        ),
+    )
 
     # interpolation through 50 keys at random times, sampled at 2000 times
     times = np.cumsum(rng.uniform(0.1, 2.0, size=50))

@@ -46,7 +46,8 @@ def test_readme_has_examples_of_every_operation() -> None:
                      "/v1/trajectory", "/v1/motion", "/v1/integrate", "/v1/rigid-body",
                      "/v1/transform", "/v1/transform/decompose", "/v1/transform/apply",
                      "/v1/transform/compose", "/v1/transform/inverse", "/v1/slerp",
-                     "/v1/keyframes"}  # fmt: skip
+                     "/v1/keyframes", "/v1/inverse", "/v1/align", "/v1/mean",
+                     "/v1/random"}  # fmt: skip
 
 
 @pytest.mark.parametrize(("path", "data", "output"), examples())
@@ -74,9 +75,17 @@ def console_blocks() -> list[list[str]]:
     return blocks
 
 
-def test_binary_example_runs_for_real(tmp_path: Path) -> None:
-    """The README's binary session, run in a shell against a real server: same output."""
-    (block,) = [b for b in console_blocks() if any("--data-binary" in line for line in b)]
+BINARY_BLOCKS = [b for b in console_blocks() if any("--data-binary" in line for line in b)]
+
+
+def test_readme_has_binary_examples() -> None:
+    paths = {m["path"] for b in BINARY_BLOCKS for m in map(CALL.match, b) if m}
+    assert paths >= {"/v1/rotate", "/v1/convert"}
+
+
+@pytest.mark.parametrize("block", BINARY_BLOCKS, ids=lambda b: str(len(b)))
+def test_binary_example_runs_for_real(tmp_path: Path, block: list[str]) -> None:
+    """A README binary session, run in a shell against a real server: same output."""
     commands = [line[2:] for line in block if line.startswith("$ ")]
     expected = [line for line in block if not line.startswith("$ ")]
     with serve() as server:

@@ -66,10 +66,19 @@ def complete(schema: dict[str, Any], app: FastAPI) -> None:
             operation = schema["paths"][context.path_format]["post"]
             name = route.fields_model.__name__
             fields = copy.deepcopy(components[name.removesuffix("Fields")])
-            fields["properties"].pop(route.serving.binary.field, None)
+            field = route.serving.binary.field
+            fields["properties"].pop(field, None)
             required = fields.get("required", [])
-            if route.serving.binary.field in required:
-                required.remove(route.serving.binary.field)
+            if field in required:
+                required.remove(field)
+            # The binary body is one of two alternatives (convert's `rotations`): the other one
+            # (`rotation`) cannot be in the request fields then.
+            alternatives = fields.get("oneOf", [])
+            if {"required": [field]} in alternatives:
+                del fields["oneOf"]
+                for branch in alternatives:
+                    for other in branch["required"]:
+                        fields["properties"].pop(other, None)
             fields["title"] = f"{fields.get('title', name)} without {route.serving.binary.field}"
             components[name] = fields
             binary_openapi(operation, REF_TEMPLATE.format(model=name))

@@ -21,8 +21,14 @@ from typing import Any
 import numpy as np
 
 from . import matrix
-from ._arrays import TINY, Array, as_array, safe_norm, unit
-from .errors import InvalidWeightsError, LengthMismatchError, NotUniqueError, first_index
+from ._arrays import TINY, Array, as_array, safe_norm
+from .errors import (
+    InvalidWeightsError,
+    LengthMismatchError,
+    NotUniqueError,
+    ZeroNormError,
+    first_index,
+)
 
 #: Vector pairs whose second and third singular values of B sum to at most this fraction of the
 #: first are all parallel (within rounding): the turn about their direction is not determined.
@@ -89,17 +95,26 @@ def align(source: Any, target: Any, weights: Any = None) -> tuple[Array, float, 
         )
     if len(s) == 0:
         raise LengthMismatchError("at least one vector pair is needed", field="source")
-    unit(s, "source"), unit(t, "target")  # zero vectors are an error (ZeroNormError)
+    # Large batches are memory-bound: every pass below avoids (n, 3) temporaries it can.
+    scale = max(float(s.max()), float(-s.min()), float(t.max()), float(-t.min()))
+    if not 1e-100 < scale < 1e100:  # so that |v|² neither overflows nor underflows below
+        s, t = s / scale, t / scale
+    else:
+        scale = 1.0
+    for name, v in (("source", s), ("target", t)):
+        # the rule of _arrays.unit (every component below TINY), checked where |v|² is tiny
+        suspect = np.flatnonzero(np.einsum("ij,ij->i", v, v) < 1e-200)
+        zero = suspect[np.max(np.abs(v[suspect]), axis=1) < TINY / scale]
+        if len(zero):
+            raise ZeroNormError(f"{name} has a vector of zero length", field=name,
+                                index=(int(zero[0]),))  # fmt: skip
     w = _weights(weights, len(s))
     if len(s) == 1:
         q = _shortest_arc(s[0], t[0])
         R = matrix.from_quaternion(q, vectors="column")
-        rssd = float(np.sqrt(w[0] * np.sum((t[0] - R @ s[0]) ** 2)))
+        rssd = scale * float(np.sqrt(w[0] * np.sum((t[0] - R @ s[0]) ** 2)))
         return q, rssd, None
-    # On scaled vectors, so that |v|² neither overflows nor underflows; R does not change.
-    scale = max(float(np.max(np.abs(s))), float(np.max(np.abs(t))))
-    ss, ts = s / scale, t / scale
-    B = (w[:, None] * ts).T @ ss
+    B = (t.T if weights is None else t.T * w) @ s  # Σ wᵢ tᵢ sᵢᵀ
     U, sigma, Vt = np.linalg.svd(B)
     if not sigma[1] + sigma[2] > ALIGN_DEGENERATE * sigma[0]:
         raise NotUniqueError(
@@ -114,8 +129,10 @@ def align(source: Any, target: Any, weights: Any = None) -> tuple[Array, float, 
     C = U @ Vt
     # From the residuals, not as scipy from Σ w(|t|² + |s|²) − 2 Σ σ: that difference cancels
     # (a fit to 1e-3 of vectors of length 10 keeps 9 of the 16 digits).
-    residual = ts - ss @ C.T
-    rssd = scale * float(np.sqrt(np.sum(w * np.sum(residual * residual, axis=1))))
+    residual = t - s @ C.T
+    ssd = np.einsum("ij,ij->", residual, residual) if weights is None else np.einsum(
+        "i,ij,ij->", w, residual, residual)  # fmt: skip
+    rssd = scale * float(np.sqrt(ssd))
     zeta = (sigma[0] + sigma[1]) * (sigma[1] + sigma[2]) * (sigma[2] + sigma[0])
     kappa = sigma[0] * sigma[1] + sigma[1] * sigma[2] + sigma[2] * sigma[0]
     # mean(w)/ζ (κ I + B Bᵀ) is homogeneous of degree -1 in the vectors' scale
@@ -175,8 +192,11 @@ def random(count: int, seed: int | None = None) -> Array:
     """
     sample = np.random.default_rng(seed).normal(size=(count, 4))
     q = sample[:, [3, 0, 1, 2]]
-    # A row of four zeros from a Gaussian has probability 0; it would be the identity.
-    n = safe_norm(q)
-    q = np.where((n >= TINY)[:, None], q, np.array([1.0, 0.0, 0.0, 0.0]))
-    result: Array = q / np.where(n >= TINY, n, 1.0)[:, None]
-    return result
+    # Gaussian samples neither overflow nor underflow when squared: the plain norm is exact to
+    # rounding. A row of four zeros has probability 0 (it would stand for the identity).
+    n = np.sqrt(np.einsum("ij,ij->i", q, q))
+    zero = n == 0
+    if zero.any():
+        q[zero], n[zero] = (1.0, 0.0, 0.0, 0.0), 1.0
+    q /= n[:, None]
+    return q

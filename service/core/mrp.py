@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from ._arrays import Array, as_array, blockwise
+from ._arrays import Array, as_array, blockwise, components
 from .quaternion import canonical
 
 
@@ -51,12 +51,18 @@ def _to_quaternion(p: Array) -> Array:
 
 @blockwise(1)
 def from_quaternion(q: Array) -> Array:
-    """MRP vectors (|p| <= 1, the angle in [0, π]) of unit quaternions.
+    """MRP vectors (|p| <= 1, the angle in [0, π]) of unit quaternions: p = v / (1 + w) for
+    the sign of q with w >= 0 (for w = 0, the sign of :func:`quaternion.canonical`).
 
     Returns
     -------
     ndarray, shape (..., 3)
     """
-    q = canonical(q)
-    result: Array = q[..., 1:] / (1.0 + q[..., :1])
+    w, x, y, z = components(q)
+    # v / (sign + w) = sign v / (1 + |w|): the canonical sign without flipping q itself
+    d = np.where(w < 0, -1.0, 1.0) + w
+    result: Array = np.stack([x / d, y / d, z / d], axis=-1)
+    half = w == 0
+    if half.any():  # half turns: p = ±v, the sign of the first non-zero component
+        result = np.where(half[..., None], canonical(q)[..., 1:], result)
     return result

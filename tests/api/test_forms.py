@@ -27,7 +27,8 @@ from ..helpers import (
 
 Q = random_quaternions(20, 61)
 ZXZ: list[list[float]] = [[0, 0, 1], [1, 0, 0], [0, 0, 1]]
-TILTED: list[list[float]] = [[1, 2, 0], [-2, 1, 0], [1, 2, 1.5]]  # 0 ⊥ 1, 1 ⊥ 2, 0 and 2 at an angle
+# 0 ⊥ 1 and 1 ⊥ 2, with 0 and 2 at an angle
+TILTED: list[list[float]] = [[1, 2, 0], [-2, 1, 0], [1, 2, 1.5]]
 
 
 def quats(rotations: list[dict[str, Any]]) -> np.ndarray:

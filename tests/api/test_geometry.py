@@ -231,7 +231,7 @@ def test_mean_errors(client: TestClient, body: dict[str, Any], type_: str, loc: 
     assert error["errors"][0]["loc"] == loc
 
 
-@pytest.mark.parametrize("seed", [0, 42, 2**64 - 1])
+@pytest.mark.parametrize("seed", [0, 42, 2**53 - 1])
 def test_random_with_a_seed_is_scipys(client: TestClient, seed: int) -> None:
     out = post_ok(
         client, "/v1/random", {"count": 100, "seed": seed, "preset": "scipy", "to": ["quaternion"]}
@@ -285,7 +285,7 @@ def test_unseeded_random_rotations_are_uniform(client: TestClient) -> None:
         ({"count": 0}, 422, "validation-error", ["body", "count"]),
         ({"count": 2.5}, 422, "validation-error", ["body", "count"]),
         ({"count": 2, "seed": -1}, 422, "validation-error", ["body", "seed"]),
-        ({"count": 2, "seed": 2**64}, 422, "validation-error", ["body", "seed"]),
+        ({"count": 2, "seed": 2**53}, 422, "validation-error", ["body", "seed"]),
         ({}, 422, "validation-error", ["body", "count"]),
     ],
 )

@@ -14,6 +14,7 @@ from ..errors import INDEX, check_count, sources
 from ..openapi import PROBLEMS
 from ..routing import AppSettings, OperationRoute, serving
 from ..schemas.geometry import (
+    MAX_SEED,
     AlignRequest,
     AlignResponse,
     MeanRequest,
@@ -175,7 +176,6 @@ def random(
 ) -> RandomResponse:
     check_count(body.count, settings.max_rotations, ("body", "count"), "rotations")
     conv = resolve(body)
-    # drawn below 2⁵³, so that every JSON client (JavaScript's numbers too) can send it back
-    seed = body.seed if "seed" in body.model_fields_set else secrets.randbelow(2**53)
+    seed = body.seed if "seed" in body.model_fields_set else secrets.randbelow(MAX_SEED + 1)
     q = conv.quaternions(geometry.random(body.count, seed))
     return {"rotations": conv.render(q, body.to), "seed": seed, "conventions": conv.echo()}

@@ -21,8 +21,9 @@ from .common import (
 )
 
 Weight = Annotated[FiniteFloat, Field(ge=0)]
-#: Seeds as numpy.random.default_rng takes them, bounded to what every client's integers hold.
-MAX_SEED = 2**64 - 1
+#: Seeds as numpy.random.default_rng takes them, up to the largest integer that every JSON
+#: client holds exactly (JavaScript's numbers are float64; so is a JSON Schema's maximum).
+MAX_SEED = 2**53 - 1
 
 
 class AlignRequest(RotationRequest):
