@@ -35,6 +35,8 @@ BOMBS = {
         "/v1/rotate",
         b'{"rotation": ' + ROT + b', "points": [' + b'["a",0,0],' * 300_000 + b"[0,0,0]]}",
     ),
+    # compose batches of 1.2 M numbers that are not rotations, in nested lists
+    "batch-lists": ("/v1/compose", b'{"batches": [[' + b"1," * REPEAT + b"1]]}"),
     # 200,000 unknown keys: every one is an error of its own
     "unknown-keys": (
         "/v1/convert",

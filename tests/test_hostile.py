@@ -110,6 +110,36 @@ CASES: list[tuple[str, str, bytes, str | None, int, str]] = [
      "%22%2C%22angles%22%3A%5B0%2C0%2C0%5D%7D%7D",
      b"\x93NUMPY\x01\x00v\x00{'descr': '<f8', 'fortran_order': False, 'shape': (4, 3\n, }"
      + b" " * 50 + b"\n" + bytes(96), "application/x-npy", 422, "invalid-array"),
+    ("huge-compose-batches", "/v1/compose",
+     json.dumps({"batches": [[ROT] * 5_001, [ROT] * 5_000]}).encode(), JSON, 413,
+     "limit-exceeded"),
+    ("huge-inverse-batch", "/v1/inverse", json.dumps({"rotations": [ROT] * 10_001}).encode(),
+     JSON, 413, "limit-exceeded"),
+    ("huge-mean", "/v1/mean", json.dumps({"rotations": [ROT] * 10_001}).encode(), JSON, 413,
+     "limit-exceeded"),
+    ("huge-random-count", "/v1/random", b'{"count": 1000000000000}', JSON, 413,
+     "limit-exceeded"),
+    ("huge-seed", "/v1/random", b'{"count": 1, "seed": ' + b"9" * 4000 + b"}", JSON, 422,
+     "validation-error"),
+    ("many-align-pairs", "/v1/align",
+     json.dumps({"source": [[1, 0, 0]] * 1001, "target": [[1, 0, 0]] * 1001}).encode(), JSON,
+     413, "limit-exceeded"),
+    ("parallel-align-pairs", "/v1/align",
+     b'{"source": [[1, 0, 0], [2, 0, 0]], "target": [[0, 1, 0], [0, 2, 0]]}', JSON, 422,
+     "not-unique"),
+    ("binary-quaternions-over-the-batch-limit", "/v1/convert?request=%7B%22to%22%3A%5B%22matrix"
+     "%22%5D%7D", bytes(32 * 60_000), "application/octet-stream", 413, "limit-exceeded"),
+    ("binary-zero-quaternions", "/v1/convert?request=%7B%7D", bytes(32 * 100),
+     "application/octet-stream", 422, "zero-norm"),
+    ("oblique-davenport-axes", "/v1/convert",
+     b'{"rotation": {"type": "davenport", "axes": [[1, 0, 0], [1, 1, 0], [0, 0, 1]], '
+     b'"frame": "extrinsic", "angles": [0, 0, 0]}}', JSON, 422, "invalid-davenport-axes"),
+    ("oscillating-spline", "/v1/keyframes",
+     json.dumps({"unit": "deg", "method": "spline", "times": [0.5], "keys": [
+         {"time": t, "rotation": {"type": "cardan", "angles": a}} for t, a in
+         zip([0, 0.02, 0.52, 1.02], [[0, 0, 0], [-150, 160, -10], [70, 160, 130],
+                                     [-160, 0, -170]], strict=True)]}).encode(), JSON, 422,
+     "spline-diverged"),
     ("unknown-route", "/v1/../../etc/passwd", b"{}", JSON, 404, "not-found"),
 ]  # fmt: skip
 

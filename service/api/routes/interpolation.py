@@ -182,6 +182,20 @@ KEYFRAMES_EXAMPLES = {
             ],
         },
     },
+    "spline-with-points": {
+        "summary": "A spline's frames carrying a point, with angular accelerations",
+        "value": {
+            "method": "spline",
+            "times": [0.25, 0.5, 1.5],
+            "points": [[1, 0, 0]],
+            "to": ["quaternion"],
+            "keys": [
+                {"time": 0, "rotation": {"type": "cardan", "angles": [0, 0, 0]}},
+                {"time": 1, "rotation": {"type": "cardan", "angles": [0, 0.5, 0]}},
+                {"time": 2, "rotation": {"type": "cardan", "angles": [0.3, 0.5, 0.2]}},
+            ],
+        },
+    },
     "clamped-times": {
         "summary": "Piecewise slerp at given times, holding the last key after the end",
         "value": {

@@ -47,6 +47,15 @@ CONVERT_EXAMPLES = {
             "to": ["matrix"],
         },
     },
+    "mrp-and-davenport": {
+        "summary": "MRP in, z-x-z Davenport angles and MRP out",
+        "value": {
+            "unit": "deg",
+            "rotation": {"type": "mrp", "vector": [0.1, -0.2, 0.05]},
+            "davenport": {"axes": [[0, 0, 1], [1, 0, 0], [0, 0, 1]], "frame": "intrinsic"},
+            "to": ["davenport", "mrp", "quaternion"],
+        },
+    },
     "batch-degrees": {
         "summary": "A batch, in degrees, to ZYX intrinsic (yaw-pitch-roll) angles",
         "value": {
