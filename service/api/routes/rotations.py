@@ -383,8 +383,9 @@ RELATIVE_EXAMPLES = {
     "distance between the two orientations, in [0, π]). With `frame: world` (default) it turns "
     "about the world axes after `start` (q = q_end q̄_start); with `frame: body` about start's "
     "own axes (q = q̄_start q_end). The angle is the same in both. Element by element, "
-    "`starts` and `ends` (equal lengths, else a 422 `length-mismatch`) answer `rotations` and "
-    "`angles`, item i from starts[i] to ends[i].\n" + CONVENTIONS_DOC,
+    "`starts` and `ends` (equal lengths, else a 422 `length-mismatch`; both count towards the "
+    "rotation limit) answer `rotations` and `angles`, item i from starts[i] to ends[i].\n"
+    + CONVENTIONS_DOC,
     response_model=RelativeResponse | RelativeBatchResponse,
     responses=PROBLEMS,
 )
