@@ -286,7 +286,8 @@ def test_default_to_includes_ypr_where_defined(client: TestClient) -> None:
             "axis_angle",
             "rotation_vector",
             "ypr",
-        }
+            "mrp",
+        }  # and no davenport: the request gives no axes for it
 
 
 def test_output_preset_sets_the_outputs_conventions(client: TestClient) -> None:

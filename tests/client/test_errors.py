@@ -185,7 +185,10 @@ def say_nothing(conn: socket.socket, stopping: threading.Event) -> None:
 @pytest.mark.parametrize("mode", ["sync", "async"])
 def test_broken_connections_are_retried_then_raised(mode: str) -> None:
     convert = lambda c: c.convert(rotation=cardan(0, 0, 0))  # noqa: E731
-    with tcp_server(hang_up) as (url, accepted), pytest.raises(httpx.RemoteProtocolError):
+    # a peer that closes mid-request shows as an early EOF or, if the request was still being
+    # written, as a reset: both are broken connections, and retried
+    broken = (httpx.RemoteProtocolError, httpx.ReadError, httpx.WriteError)
+    with tcp_server(hang_up) as (url, accepted), pytest.raises(broken):
         attempt(mode, convert, url, retries=2)
     assert len(accepted) == 3  # the first attempt and two retries
 
