@@ -39,6 +39,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         openapi_url="/openapi.json" if settings.docs_enabled else None,
         redoc_url=None,
         generate_unique_id_function=operation_id,
+        # No redirect to the path without its trailing slash: Starlette builds that Location from
+        # the Host header, an open redirect (Host: evil.example). A 404 problem names the path.
+        redirect_slashes=False,
     )
     app.state.settings = settings
     app.state.metrics = observability.Metrics()

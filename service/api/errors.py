@@ -96,6 +96,12 @@ PROBLEM_TYPES: dict[str, tuple[int, str, str]] = {
         "Server busy",
         "Too many requests in flight on this worker; retry after Retry-After seconds.",
     ),
+    "cors-refused": (
+        400,
+        "CORS preflight refused",
+        "A browser's preflight asked for an origin, method or header that the service does not "
+        "allow (origins: ROTATION_CORS_ORIGINS).",
+    ),
     "not-found": (404, "Not found", "No route at this path."),
     "method-not-allowed": (405, "Method not allowed", "See the Allow header."),
     "http-error": (400, "HTTP error", "The request could not be served as sent."),
@@ -294,7 +300,7 @@ def problem_response(problem: ApiError, instance: str) -> Response:
         "title": title,
         "status": problem.status,
         "detail": problem.detail,
-        "instance": instance,
+        "instance": _echo(instance),  # a URL can be megabytes long
         "errors": problem.errors,
     }
     return Response(
@@ -331,10 +337,12 @@ def install(app: FastAPI) -> None:
         code = {404: "not-found", 405: "method-not-allowed", 413: "limit-exceeded"}.get(
             exc.status_code, "http-error"
         )
-        problem = ApiError(
-            code, str(exc.detail), status=exc.status_code, headers=exc.headers or None
-        )
-        return problem_response(problem, request.url.path)
+        detail = str(exc.detail)
+        path = request.url.path
+        if code == "not-found" and len(path) > 1 and path.endswith("/"):
+            detail += f"; paths have no trailing slash: {_echo(path.rstrip('/'))}"
+        problem = ApiError(code, detail, status=exc.status_code, headers=exc.headers or None)
+        return problem_response(problem, path)
 
     app.add_exception_handler(ApiError, on_problem)
     app.add_exception_handler(RotationError, on_rotation_error)

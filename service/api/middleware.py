@@ -189,6 +189,27 @@ class BodyLimits:
         return limited_receive
 
 
+class Cors(CORSMiddleware):
+    """Starlette's CORS middleware, with its refusal of a preflight answered as problem+json
+    (Starlette's own is text/plain)."""
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] == "http" and scope["method"] == "OPTIONS":
+            headers = Headers(scope=scope)
+            if "origin" in headers and "access-control-request-method" in headers:
+                response = self.preflight_response(request_headers=headers)
+                if response.status_code >= 400:
+                    kept = {k: v for k, v in response.headers.items()
+                            if k == "vary" or k.startswith("access-control-")}  # fmt: skip
+                    detail = bytes(response.body).decode()  # "Disallowed CORS origin, method"
+                    problem = ApiError("cors-refused", detail, status=response.status_code,
+                                       headers=kept)  # fmt: skip
+                    response = problem_response(problem, scope["path"])
+                await response(scope, receive, send)
+                return
+        await super().__call__(scope, receive, send)
+
+
 def install(app: FastAPI, settings: Settings) -> None:
     """Add the middleware stack; the last one added runs first."""
     app.add_middleware(BodyLimits, max_bytes=settings.max_body_bytes, timeout=settings.body_timeout)
@@ -197,7 +218,7 @@ def install(app: FastAPI, settings: Settings) -> None:
     app.add_middleware(ConcurrencyLimit, limit=settings.max_in_flight)
     if settings.cors_origins:
         app.add_middleware(
-            CORSMiddleware,
+            Cors,
             allow_origins=list(settings.cors_origins),
             allow_methods=["GET", "POST"],
             allow_headers=["Content-Type", "X-API-Key", "Authorization", "X-Request-ID"],

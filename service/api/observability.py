@@ -8,11 +8,14 @@ JSON line on the ``service.access`` logger, and counted in ``/metrics``:
 - ``rotation_request_duration_seconds{route, method, status}`` (histogram)
 - ``rotation_requests_in_flight`` (per worker; summed over live workers)
 
-``route`` is the route template (``/v1/convert``), or ``unmatched`` for unknown paths, so clients
-cannot create unbounded label sets. With several worker processes the metrics are shared through
-prometheus-client's multiprocess mode: when ``PROMETHEUS_MULTIPROC_DIR`` is set (the console
-script sets it for more than one worker), every worker writes there and ``/metrics`` on any worker
-reports the sum.
+``route`` is the route template (``/v1/convert``), or ``unmatched`` for unknown paths, and
+``method`` one of the standard methods or ``other``, so clients cannot create unbounded label sets
+(the HTTP parser accepts some 30 methods, PROPFIND and the like: each was a new series per route
+and status, and large expositions cost the event loop 0.1-0.2 s per scrape).
+
+With several worker processes the metrics are shared through prometheus-client's multiprocess
+mode: when ``PROMETHEUS_MULTIPROC_DIR`` is set (the console script sets it for more than one
+worker), every worker writes there and ``/metrics`` on any worker reports the sum.
 """
 
 from __future__ import annotations
@@ -46,6 +49,10 @@ from .errors import logger as errors_log
 access_log = logging.getLogger("service.access")
 
 _REQUEST_ID = re.compile(r"[A-Za-z0-9._:-]{1,128}")
+#: Methods counted under their own name (RFC 9110 and PATCH); the rest are "other".
+METHODS = frozenset(
+    {"GET", "HEAD", "POST", "PUT", "DELETE", "CONNECT", "OPTIONS", "TRACE", "PATCH"}
+)
 _BUCKETS = (0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1.0, 2.5, 5.0, 10.0)
 
 
@@ -159,7 +166,8 @@ class RequestContext:
             self.metrics.in_flight.dec()
             elapsed = time.perf_counter() - start
             route = _route_template(scope)
-            labels = (route, scope["method"], str(status))
+            method = scope["method"] if scope["method"] in METHODS else "other"
+            labels = (route, method, str(status))
             self.metrics.requests.labels(*labels).inc()
             self.metrics.latency.labels(*labels).observe(elapsed)
             # probes every few seconds would drown the log; they are still counted above
@@ -204,3 +212,6 @@ router = APIRouter(tags=["service"])
 async def metrics(request: Request) -> Response:
     data: bytes = request.app.state.metrics.exposition()
     return Response(data, media_type=CONTENT_TYPE_LATEST)
+
+
+router.add_api_route("/metrics", metrics, methods=["HEAD"], include_in_schema=False)

@@ -137,7 +137,9 @@ class InvalidAxesError(RotationError):
 
 
 class InvalidInertiaError(RotationError):
-    """The inertia is not a symmetric positive-definite tensor (or positive principal moments)."""
+    """The inertia is not a symmetric positive-definite tensor (or positive principal moments),
+    or its principal moments are so far apart (a ratio beyond ~1e308) that float64 cannot
+    integrate the motion."""
 
     code = "invalid-inertia"
     title = "Inertia is not symmetric positive definite"

@@ -223,10 +223,22 @@ def simulate(
     if omega_frame == "world":
         w = quaternion.apply(quaternion.conjugate(rotation), w)
     to_principal = matrix.to_quaternion(axes.T, vectors="column")  # principal -> body
-    L0 = moments * (axes @ w)
-    if not np.isfinite(L0).all():
+    # Euler's equations are homogeneous in I: the body moves the same in any unit of inertia.
+    # So it is integrated with the moments scaled to a largest of 1, and only L and E are scaled
+    # back; otherwise I ω can underflow (1e-300 x 1e-300 is 0 in float64) and ω = L / I with it.
+    scale = float(moments.max())
+    unit = moments / scale
+    if not np.isfinite(1.0 / unit.min()):
+        raise InvalidInertiaError(
+            f"the principal moments are too far apart for float64 (smallest / largest = "
+            f"{unit.min():.3g}): their inverses overflow",
+            field="inertia",
+        )
+    w_principal = axes @ w
+    L0 = unit * w_principal
+    if not np.isfinite(L0 * scale).all():
         raise NonFiniteError("the angular momentum I ω overflows float64", field="omega")
-    angles, momentum, m = _spin(L0, moments, dt, steps)
+    angles, momentum, m = _spin(L0, unit, dt, steps)
 
     start = quaternion.multiply(rotation, to_principal)  # principal -> world
     # Each step turns the body about principal axes a, b, a, b, a, b, a (body frame: q E₁ ⋯ E₇).
@@ -243,19 +255,21 @@ def simulate(
     time: Array = np.arange(steps + 1, dtype=np.float64) * dt
     L_world = quaternion.apply(start, L0)
     # The |L|²/(2 I_m) part: a turn about the fixed world L by |L| t / I_m.
-    precession = axis_angle.rotvec_to_quaternion(L_world[None, :] * (time / moments[m])[:, None])
+    precession = axis_angle.rotvec_to_quaternion(L_world[None, :] * (time / unit[m])[:, None])
     q = quaternion.multiply(precession, q)
     body = quaternion.multiply(q, quaternion.conjugate(to_principal))
 
-    omega_principal = L_principal / moments
+    omega_principal = L_principal / unit
+    omega_principal[0] = w_principal  # frame 0 is the input, not L / I rebuilt from it
     omega_body = omega_principal @ axes
+    omega_body[0] = w
     return Motion(
         time=time,
         rotation=body / quaternion.norm(body)[:, None],
         omega_body=omega_body,
         omega_world=quaternion.apply(q, omega_principal),
-        momentum=quaternion.apply(q, L_principal),
-        energy=0.5 * np.sum(L_principal * omega_principal, axis=1),
+        momentum=quaternion.apply(q, L_principal) * scale,
+        energy=0.5 * np.sum(L_principal * omega_principal, axis=1) * scale,
         moments=moments,
         axes=axes,
     )

@@ -550,8 +550,15 @@ def test_rigid_body_at_rest_has_no_nan(client: TestClient) -> None:
         ({"omega_frame": "space"}, 422, "validation-error", ["omega_frame"]),
         ({"omega": [1e300, 0, 0], "inertia": [1e10, 1, 1]}, 422, "non-finite", ["omega"]),
         ({"omega": [1e300, 1e300, 0], "dt": 1e300}, 422, "non-finite", ["dt"]),
-        ({"inertia": [1e-308, 1, 2], "omega": [1, 2, 3], "dt": 1e300}, 422, "non-finite", ["dt"]),
-        ({"inertia": [5e-324, 1, 2], "omega": [1e300, 2, 3]}, 422, "non-finite", ["dt"]),
+        ({"inertia": [1e-300, 1, 2], "omega": [1, 2, 3], "dt": 1e300}, 422, "non-finite", ["dt"]),
+        # moments whose inverses overflow: the inertia's fault, not dt's (was blamed on dt)
+        (
+            {"inertia": [1e-308, 1, 2], "omega": [1, 2, 3], "dt": 1e300},
+            422,
+            "invalid-inertia",
+            ["inertia"],
+        ),
+        ({"inertia": [5e-324, 1, 2], "omega": [1e300, 2, 3]}, 422, "invalid-inertia", ["inertia"]),
         (
             {"rotation": {"type": "axis_angle", "axis": [0, 0, 0], "angle": 1}},
             422,

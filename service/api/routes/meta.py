@@ -25,7 +25,7 @@ async def healthz() -> HealthResponse:
 
 #: Routes included after the operations (routes are matched in order, at a cost per route passed
 #: over): HEAD /healthz, which some probes use (it answers like GET without a body; not listed
-#: separately in OpenAPI), and the documentation of problem types.
+#: separately in OpenAPI), and the documentation of problem types (GET and HEAD).
 late = APIRouter(tags=["service"])
 late.add_api_route("/healthz", healthz, methods=["HEAD"], include_in_schema=False)
 
@@ -48,3 +48,6 @@ async def problem_type(
     return ProblemType(
         type=f"/problems/{code}", status=status, title=title, description=description
     )
+
+
+late.add_api_route("/problems/{code}", problem_type, methods=["HEAD"], include_in_schema=False)
