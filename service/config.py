@@ -132,6 +132,13 @@ class Settings(BaseSettings):
     body_timeout: float = Field(
         30.0, gt=0, description="Seconds a client may take to send its whole request body (408)."
     )
+    send_timeout: float = Field(
+        20.0,
+        gt=0,
+        description="Seconds a client may take to accept each 256 KiB of an answer; past it the "
+        "rest is dropped and the connection closed, so a client that does not read cannot hold "
+        "a large answer (up to ~70 MB) in memory.",
+    )
     inline_max_bytes: int = Field(
         256 * 1024,
         ge=0,

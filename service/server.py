@@ -12,6 +12,7 @@ from __future__ import annotations
 import os
 import shutil
 import signal
+import sys
 import tempfile
 from types import FrameType
 from typing import Any
@@ -54,19 +55,37 @@ def run() -> None:
             shutil.rmtree(metrics_dir, ignore_errors=True)
 
 
+def uvicorn_options(settings: Settings) -> dict[str, Any]:
+    """What ``uvicorn.Config`` gets from the settings."""
+    return {
+        "app": "service.main:create_app",
+        "factory": True,
+        "host": settings.host,
+        "port": settings.port,
+        "workers": settings.workers,
+        "log_level": settings.log_level,
+        "timeout_keep_alive": settings.keep_alive_timeout,
+        "limit_connection_max_age": settings.connection_max_age,
+        "timeout_graceful_shutdown": settings.graceful_timeout,
+        "limit_concurrency": settings.limit_concurrency,
+        "proxy_headers": settings.proxy_headers,
+        "forwarded_allow_ips": settings.forwarded_allow_ips,
+        "access_log": False,  # ours (JSON, with request ids; ROTATION_ACCESS_LOG) replaces it
+        "http": "service.shutdown:DrainingProtocol",  # SIGTERM without resets
+    }
+
+
 def _serve(uvicorn: Any, settings: Settings) -> None:
-    uvicorn.run(
-        "service.main:create_app",
-        factory=True,
-        host=settings.host,
-        port=settings.port,
-        workers=settings.workers,
-        log_level=settings.log_level,
-        timeout_keep_alive=settings.keep_alive_timeout,
-        limit_connection_max_age=settings.connection_max_age,
-        timeout_graceful_shutdown=settings.graceful_timeout,
-        limit_concurrency=settings.limit_concurrency,
-        proxy_headers=settings.proxy_headers,
-        forwarded_allow_ips=settings.forwarded_allow_ips,
-        access_log=not settings.access_log,  # ours (JSON, with request ids) replaces uvicorn's
-    )
+    """``uvicorn.run``, with the server and supervisor of :mod:`service.shutdown`."""
+    from uvicorn.config import STARTUP_FAILURE
+
+    from .shutdown import DrainingServer, Supervisor
+
+    config = uvicorn.Config(**uvicorn_options(settings))
+    if config.workers > 1:
+        Supervisor(config, sockets=[config.bind_socket()]).run()
+        return
+    server = DrainingServer(config)
+    server.run()
+    if not server.started:
+        sys.exit(STARTUP_FAILURE)

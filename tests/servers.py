@@ -12,6 +12,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
+from typing import IO
 
 import httpx
 
@@ -45,10 +46,13 @@ class Server:
 
 @contextmanager
 def serve(
-    timeout: float = 30, environ: dict[str, str] | None = None, **settings: str
+    timeout: float = 30,
+    environ: dict[str, str] | None = None,
+    stdout: IO[bytes] | int = subprocess.DEVNULL,
+    **settings: str,
 ) -> Iterator[Server]:
     """Run ``rotation-service`` with ROTATION_<NAME> settings on top of ``environ`` (default:
-    this process's environment); stop it on exit."""
+    this process's environment), its stdout to ``stdout``; stop it on exit."""
     port = free_port()
     env = {**(os.environ if environ is None else environ), "ROTATION_HOST": "127.0.0.1",
            "ROTATION_PORT": str(port), "ROTATION_LOG_LEVEL": "warning",
@@ -56,7 +60,7 @@ def serve(
     env.update({f"ROTATION_{k.upper()}": v for k, v in settings.items()})
     # its own process group, so that workers it spawned can be stopped with it (below)
     process = subprocess.Popen(
-        [str(SCRIPT)], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+        [str(SCRIPT)], env=env, stdout=stdout, stderr=subprocess.PIPE,
         start_new_session=True,
     )  # fmt: skip
     server = Server(f"http://127.0.0.1:{port}", port, process)

@@ -91,12 +91,14 @@ def test_server_settings_are_validated(
 def test_run_hands_every_server_setting_to_uvicorn(monkeypatch: pytest.MonkeyPatch) -> None:
     calls: list[dict[str, Any]] = []
 
-    def fake_run(app: str, **kwargs: Any) -> None:
-        metrics_dir = os.environ["PROMETHEUS_MULTIPROC_DIR"]  # set for several workers
-        assert Path(metrics_dir).is_dir()
-        calls.append({"app": app, **kwargs})
+    class FakeConfig:
+        def __init__(self, **kwargs: Any) -> None:
+            metrics_dir = os.environ["PROMETHEUS_MULTIPROC_DIR"]  # set for several workers
+            assert Path(metrics_dir).is_dir()
+            calls.append(kwargs)
+            raise SystemExit(0)  # stop before a socket is bound
 
-    monkeypatch.setattr(uvicorn, "run", fake_run)
+    monkeypatch.setattr(uvicorn, "Config", FakeConfig)
     environment = {
         "HOST": "127.0.0.1",
         "PORT": "9123",
@@ -112,7 +114,8 @@ def test_run_hands_every_server_setting_to_uvicorn(monkeypatch: pytest.MonkeyPat
     get_settings.cache_clear()
     previous = signal.getsignal(signal.SIGTERM)
     try:
-        server.run()
+        with pytest.raises(SystemExit):
+            server.run()
     finally:
         signal.signal(signal.SIGTERM, previous)
         get_settings.cache_clear()
@@ -131,6 +134,7 @@ def test_run_hands_every_server_setting_to_uvicorn(monkeypatch: pytest.MonkeyPat
             "proxy_headers": True,
             "forwarded_allow_ips": "*",
             "access_log": False,  # our JSON access log replaces uvicorn's
+            "http": "service.shutdown:DrainingProtocol",
         }
     ]
     assert "PROMETHEUS_MULTIPROC_DIR" not in os.environ  # removed again, with its directory

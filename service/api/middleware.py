@@ -20,7 +20,7 @@ from starlette.middleware.cors import CORSMiddleware
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from ..config import Settings
-from .errors import ApiError, item, problem_response
+from .errors import ApiError, item, logger, problem_response
 from .observability import RequestContext
 
 #: Paths served without an API key: the probe, and the documentation (a browser cannot send a
@@ -39,6 +39,12 @@ class ConcurrencyLimit:
 
     The count is per worker process: each worker serves one event loop, and queueing behind a
     busy loop only adds latency. A load balancer retries 503s on another replica.
+
+    A request with a body counts from the moment its body has arrived, not while it is still
+    being sent: 256 clients that sent headers and one byte each took every slot, and every other
+    request got 503 until the body timeout ended them. Bodies still arriving are bounded by
+    ROTATION_BODY_TIMEOUT and ROTATION_MAX_BODY_BYTES instead (and, behind the proxy, by its
+    body timeout and buffering). A request without a body counts from the start.
     """
 
     def __init__(self, app: ASGIApp, limit: int, retry_after: int = 1) -> None:
@@ -47,20 +53,46 @@ class ConcurrencyLimit:
         self.retry_after = retry_after
         self.in_flight = 0
 
+    def _overloaded(self) -> ApiError:
+        msg = f"the server is at its limit of {self.limit} concurrent requests; retry shortly"
+        return ApiError("overloaded", msg, headers={"Retry-After": str(self.retry_after)})
+
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] != "http" or scope["path"] in UNLIMITED_PATHS:
             await self.app(scope, receive, send)
             return
-        if self.in_flight >= self.limit:
-            msg = f"the server is at its limit of {self.limit} concurrent requests; retry shortly"
-            problem = ApiError("overloaded", msg, headers={"Retry-After": str(self.retry_after)})
-            await _refuse(scope, receive, send, problem)
-            return
-        self.in_flight += 1
+        counted = False
+        if not _has_body(scope):
+            if self.in_flight >= self.limit:
+                await _refuse(scope, receive, send, self._overloaded())
+                return
+            self.in_flight += 1
+            counted = True
+
+        async def counting_receive() -> Message:
+            nonlocal counted
+            message = await receive()
+            if not counted and message["type"] == "http.request" and not message.get("more_body"):
+                if self.in_flight >= self.limit:
+                    raise self._overloaded()
+                self.in_flight += 1
+                counted = True
+            return message
+
         try:
-            await self.app(scope, receive, send)
+            await self.app(scope, receive if counted else counting_receive, send)
         finally:
-            self.in_flight -= 1
+            if counted:
+                self.in_flight -= 1
+
+
+def _has_body(scope: Scope) -> bool:
+    for name, value in scope["headers"]:
+        if name == b"content-length":
+            return bool(value != b"0")
+        if name == b"transfer-encoding":
+            return True
+    return False
 
 
 class ApiKeyAuth:
@@ -105,13 +137,29 @@ class ApiKeyAuth:
         await _refuse(scope, receive, send, problem)
 
 
+#: Answers larger than this are sent in pieces of this size, each within the send timeout.
+SEND_CHUNK = 256 * 1024
+
+
+class _CutOffError(Exception):
+    """The client did not accept a piece of the answer within the send timeout."""
+
+
 class BodyLimits:
-    """Bound the request body in size and in time, before anything parses it.
+    """Bound the request body in size and in time, before anything parses it, and the time a
+    client may take to accept the answer.
 
     A declared Content-Length over the limit is refused at once, without reading; a chunked (or
     lying) body is counted as it arrives and refused as soon as it passes the limit. A client
     that takes longer than ``timeout`` seconds to send its whole body gets 408, so a slow sender
     cannot hold a request slot forever.
+
+    An answer larger than :data:`SEND_CHUNK` is handed to the server in pieces of that size,
+    each of which the client must accept within ``send_timeout`` seconds. Handed over whole, a
+    67 MB answer went into the transport's buffer at once, and a client that never read it held
+    it (65-78 MB) for as long as it kept the connection open. Past the timeout the rest of the
+    answer is dropped and the connection closed (uvicorn logs "ASGI callable returned without
+    completing response"); at most one piece stays buffered until the client goes.
 
     The time limit is kept by one watchdog per worker rather than a timer per read: a body that
     has already arrived (the common case) then costs a dictionary entry, not the ~4 µs of an
@@ -120,10 +168,13 @@ class BodyLimits:
     are past their deadline; those become 408 problems.
     """
 
-    def __init__(self, app: ASGIApp, max_bytes: int, timeout: float) -> None:
+    def __init__(
+        self, app: ASGIApp, max_bytes: int, timeout: float, send_timeout: float = 20.0
+    ) -> None:
         self.app = app
         self.max_bytes = max_bytes
         self.timeout = timeout
+        self.send_timeout = send_timeout
         self.period = min(timeout / 10, 1.0)
         self.reading: dict[asyncio.Task[Any], float] = {}  # task -> deadline
         self.expired: set[asyncio.Task[Any]] = set()
@@ -152,7 +203,31 @@ class BodyLimits:
         if declared is not None and declared.isdigit() and int(declared) > self.max_bytes:
             await _refuse(scope, receive, send, self._too_large(f"{declared} bytes"))
             return
-        await self.app(scope, self._limited(receive), send)
+        try:
+            await self.app(scope, self._limited(receive), self._paced(send))
+        except _CutOffError:
+            msg = "cut off %s %s: the client accepted no data for %g s"
+            logger.warning(msg, scope["method"], scope["path"], self.send_timeout)
+
+    def _paced(self, send: Send) -> Send:
+        async def paced_send(message: Message) -> None:
+            body = message.get("body", b"")
+            if message["type"] != "http.response.body" or len(body) <= SEND_CHUNK:
+                await send(message)
+                return
+            more = message.get("more_body", False)
+            for start in range(0, len(body), SEND_CHUNK):
+                # copies: a memoryview kept in the transport's buffer would pin the whole answer
+                piece = bytes(body[start : start + SEND_CHUNK])
+                last = start + SEND_CHUNK >= len(body)
+                try:
+                    async with asyncio.timeout(self.send_timeout):
+                        await send({"type": "http.response.body", "body": piece,
+                                    "more_body": more or not last})  # fmt: skip
+                except TimeoutError:
+                    raise _CutOffError() from None
+
+        return paced_send
 
     def _limited(self, receive: Receive) -> Callable[[], Awaitable[Message]]:
         received = 0
@@ -212,7 +287,12 @@ class Cors(CORSMiddleware):
 
 def install(app: FastAPI, settings: Settings) -> None:
     """Add the middleware stack; the last one added runs first."""
-    app.add_middleware(BodyLimits, max_bytes=settings.max_body_bytes, timeout=settings.body_timeout)
+    app.add_middleware(
+        BodyLimits,
+        max_bytes=settings.max_body_bytes,
+        timeout=settings.body_timeout,
+        send_timeout=settings.send_timeout,
+    )
     if settings.api_keys:
         app.add_middleware(ApiKeyAuth, keys=list(settings.api_keys))
     app.add_middleware(ConcurrencyLimit, limit=settings.max_in_flight)
