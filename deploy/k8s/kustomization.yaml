@@ -8,6 +8,7 @@ resources:
   - service.yaml
   - hpa.yaml
   - pdb.yaml
+  - ingress.yaml
 images:
   - name: rotation-service
     newTag: "0.1.0"

@@ -102,6 +102,23 @@ PROBLEM_TYPES: dict[str, tuple[int, str, str]] = {
         "A browser's preflight asked for an origin, method or header that the service does not "
         "allow (origins: ROTATION_CORS_ORIGINS).",
     ),
+    "headers-too-large": (
+        431,
+        "Request headers too large",
+        "Answered by the reverse proxy (deploy/nginx): a header line longer than 16 KB, or "
+        "all of them longer than 64 KB.",
+    ),
+    "uri-too-long": (
+        414,
+        "URI too long",
+        "Answered by the reverse proxy (deploy/nginx): a request line longer than 16 KB.",
+    ),
+    "upstream-unavailable": (
+        502,
+        "No replica answered",
+        "Answered by the reverse proxy (deploy/nginx): no replica could be reached (502) or "
+        "none answered in time (504); retry after Retry-After seconds.",
+    ),
     "not-found": (404, "Not found", "No route at this path."),
     "method-not-allowed": (405, "Method not allowed", "See the Allow header."),
     "http-error": (400, "HTTP error", "The request could not be served as sent."),

@@ -3,21 +3,18 @@ and a clean exit 0 on SIGTERM while an in-flight request still completes.
 
 Skipped unless ROTATION_CONTAINER_TEST=1 (``.ci/run`` sets it), so ``./dev test`` stays fast and
 needs no Docker. When no daemon answers, ``../shared/container/ensure-docker.sh`` starts one (as
-root) and this module stops it again at the end; a daemon that was already running is left alone.
+root) and it is stopped again at the end; a daemon that was already running is left alone.
 The base image is the local stand-in from ``standin-base-image.sh`` (no registry is reachable).
+(The daemon and image fixtures are in conftest.py; compose.yaml is tested by test_edge.py.)
 """
 
 from __future__ import annotations
 
-import functools
 import math
 import os
-import shutil
 import socket
-import subprocess
 import time
 from collections.abc import Iterator
-from pathlib import Path
 from typing import Any
 
 import httpx
@@ -25,15 +22,12 @@ import orjson
 import pytest
 
 from ..servers import free_port
+from .docker import RUN, docker, logs, report
 
 pytestmark = pytest.mark.skipif(
     os.environ.get("ROTATION_CONTAINER_TEST") != "1",
     reason="container test: set ROTATION_CONTAINER_TEST=1 (needs Docker or root to start it)",
 )
-
-ROOT = Path(__file__).resolve().parents[2]
-SHARED = ROOT.parent / "shared" / "container"
-RUN = f"rotation-service-test-{os.getpid()}"
 HARDENED = [
     "--read-only",
     "--tmpfs",
@@ -46,63 +40,6 @@ HARDENED = [
 CPUS = min(2, os.cpu_count() or 1)  # workers the main container should start
 
 
-def docker(
-    *args: str, check: bool = True, timeout: float = 120
-) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        ["docker", *args], check=check, capture_output=True, text=True, timeout=timeout
-    )
-
-
-def report(config: pytest.Config, line: str) -> None:
-    """Print a measurement in the middle of the run (pytest would capture a plain print)."""
-    capture, terminal = (
-        config.pluginmanager.getplugin(p) for p in ("capturemanager", "terminalreporter")
-    )
-    with capture.global_and_fixture_disabled():
-        terminal.write_line(f"container: {line}")
-
-
-@pytest.fixture(scope="module")
-def daemon() -> Iterator[None]:
-    started = docker("info", check=False).returncode != 0
-    if started:
-        subprocess.run([str(SHARED / "ensure-docker.sh")], check=True, timeout=600)
-    yield
-    if started:
-        subprocess.run([str(SHARED / "ensure-docker.sh"), "stop"], check=True, timeout=120)
-
-
-def dangling() -> set[str]:
-    return set(docker("images", "--quiet", "--filter", "dangling=true").stdout.split())
-
-
-@pytest.fixture(scope="module")
-def image(daemon: None, pytestconfig: pytest.Config) -> Iterator[str]:
-    script = str(SHARED / "standin-base-image.sh")
-    base = subprocess.run([script], check=True, capture_output=True, text=True, timeout=600)
-    tag = f"{RUN}:latest"
-    before = dangling()
-    started = time.monotonic()
-    build_arg = f"BASE_IMAGE={base.stdout.strip()}"
-    build = docker(
-        "build", "--build-arg", build_arg, "-t", tag, str(ROOT), check=False, timeout=900
-    )
-    assert build.returncode == 0, build.stdout[-4000:] + build.stderr[-4000:]
-    size = int(docker("image", "inspect", "--format", "{{.Size}}", tag).stdout)
-    report(
-        pytestconfig,
-        f"built {tag} ({build_arg}) in {time.monotonic() - started:.0f} s, {size / 1e6:.0f} MB",
-    )
-    try:
-        yield tag
-    finally:
-        docker("rmi", "--force", tag, check=False)
-        leftovers = dangling() - before  # the build stage's untagged image
-        if leftovers:
-            docker("rmi", "--force", *leftovers, check=False)
-
-
 def start(image: str, name: str, *options: str) -> None:
     """Run the image the way the Kubernetes manifests do: read-only root, no capabilities."""
     docker("run", "--detach", "--name", name, *HARDENED, *options, image)
@@ -110,11 +47,6 @@ def start(image: str, name: str, *options: str) -> None:
 
 def health(name: str) -> str:
     return docker("inspect", "--format", "{{.State.Health.Status}}", name).stdout.strip()
-
-
-def logs(name: str) -> str:
-    out = docker("logs", name, check=False)
-    return out.stdout + out.stderr
 
 
 @pytest.fixture(scope="module")
@@ -251,30 +183,3 @@ def test_sigterm_finishes_the_request_in_flight_then_exits_0(
     )
     assert exit_code == 0, logs(name)
     assert took < 5, logs(name)
-
-
-def compose_command() -> list[str]:
-    if docker("compose", "version", check=False).returncode == 0:
-        return ["docker", "compose"]
-    if shutil.which("docker-compose"):
-        return ["docker-compose"]
-    pytest.skip("neither `docker compose` nor docker-compose is installed (.ci/run installs it)")
-
-
-def test_compose_file_runs_the_image_healthy(image: str) -> None:
-    port = free_port()
-    env = {**os.environ, "IMAGE": image, "HOST_PORT": str(port)}
-    compose = [*compose_command(), "--project-name", f"{RUN}-compose", "--file",
-               str(ROOT / "compose.yaml")]  # fmt: skip
-    run = functools.partial(subprocess.run, env=env, capture_output=True, text=True, timeout=120)
-    up = run([*compose, "up", "--detach", "--no-build"])
-    try:
-        assert up.returncode == 0, up.stdout + up.stderr
-        deadline = time.monotonic() + 60
-        while "(healthy)" not in (ps := run([*compose, "ps"]).stdout):
-            assert time.monotonic() < deadline, ps
-            time.sleep(0.5)
-        assert httpx.get(f"http://127.0.0.1:{port}/healthz", timeout=5).json() == {"status": "ok"}
-    finally:
-        down = run([*compose, "down", "--timeout", "10"])
-        assert down.returncode == 0, down.stdout + down.stderr
