@@ -130,20 +130,25 @@ def test_uvicorn_access_log_stays_off_whatever_ours_is(ours: str) -> None:
     assert ('"logger":"service.access"' in text) == (ours == "true"), text[-2000:]  # ours
 
 
-def loop_requests(port: int, stop: threading.Event, outcomes: list[tuple[str, float]]) -> None:
-    """One new connection per request until ``stop``; record each outcome and when the
-    connection was made: ok, refused (no connection: safe to retry) or reset."""
+def loop_requests(
+    address: tuple[str, int], stop: threading.Event, outcomes: list[tuple[str, float]]
+) -> None:
+    """One new connection per request until ``stop`` (30 s at most); record each outcome and
+    when the connection was made: ok, refused or unreachable (no connection: safe to retry
+    anywhere), or reset."""
     deadline = time.monotonic() + 30
     while not stop.is_set() and time.monotonic() < deadline:
         s = socket.socket()
-        s.settimeout(15)
+        s.settimeout(2)
         try:
-            s.connect(("127.0.0.1", port))
-        except ConnectionRefusedError:
-            outcomes.append(("refused", time.monotonic()))
+            s.connect(address)
+        except OSError as exc:  # refused; or no route, timed out: a container that is gone
+            kind = "refused" if isinstance(exc, ConnectionRefusedError) else "unreachable"
+            outcomes.append((kind, time.monotonic()))
             s.close()
             time.sleep(0.01)
             continue
+        s.settimeout(15)
         connected = time.monotonic()
         try:
             s.sendall(request("/v1/convert", CONVERT, close=True))
@@ -160,9 +165,9 @@ def test_sigterm_with_two_workers_resets_no_request() -> None:
     request that got a connection is answered; the others are refused, never reset (8 were)."""
     with serve(workers="2") as server:
         stop, outcomes = threading.Event(), list[tuple[str, float]]()
+        address = ("127.0.0.1", server.port)
         threads = [
-            threading.Thread(target=loop_requests, args=(server.port, stop, outcomes))
-            for _ in range(6)
+            threading.Thread(target=loop_requests, args=(address, stop, outcomes)) for _ in range(6)
         ]
         for t in threads:
             t.start()

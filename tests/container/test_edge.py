@@ -427,10 +427,12 @@ def test_stopping_a_replica_under_load_fails_no_request(
     assert stopped.returncode == 0, stopped.stderr
     code = docker("inspect", "--format", "{{.State.ExitCode}}", stack.container("service-2"))
     counts = Counter(outcomes)
+    retried = sum(", " in e["upstream"] for e in proxy_log(stack, "/v1/convert"))
     report(
         pytestconfig,
         f"stop of one replica ({took:.1f} s, exit {code.stdout.strip()}) under load: "
-        f"{len(outcomes)} requests {dict(counts)}",
+        f"{len(outcomes)} requests {dict(counts)}; the proxy sent {retried} of them to the "
+        "other replica after a failed attempt",
     )
     assert counts == {200: len(outcomes)}, counts
     assert code.stdout.strip() == "0"

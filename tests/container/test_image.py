@@ -13,7 +13,9 @@ from __future__ import annotations
 import math
 import os
 import socket
+import threading
 import time
+from collections import Counter
 from collections.abc import Iterator
 from typing import Any
 
@@ -22,6 +24,7 @@ import orjson
 import pytest
 
 from ..servers import free_port
+from ..test_attacks import loop_requests
 from .docker import RUN, docker, logs, report
 
 pytestmark = pytest.mark.skipif(
@@ -149,6 +152,48 @@ def test_one_cpu_quota_means_one_worker(image: str) -> None:
         assert "Started parent process" not in out, out
     finally:
         docker("rm", "--force", name, check=False)
+
+
+def test_sigterm_with_two_workers_resets_no_request(
+    image: str, pytestconfig: pytest.Config
+) -> None:
+    """`docker stop` of a container with 2 workers while 6 clients loop on new connections:
+    every request that got a connection is answered, the rest are refused (or find the address
+    gone once the container has exited), none is reset.
+    (The clients connect to the container's own address: Docker's userland proxy behind a
+    published port would accept every connection itself and turn a refusal into a reset.)"""
+    name = f"{RUN}-drain"
+    start(image, name, "--cpus", "2")
+    try:
+        deadline = time.monotonic() + 90
+        while (status := health(name)) != "healthy":
+            assert status == "starting" and time.monotonic() < deadline, logs(name)
+            time.sleep(0.5)
+        assert logs(name).count("Started server process") == 2
+        ip = docker("inspect", "--format", "{{.NetworkSettings.IPAddress}}", name).stdout.strip()
+        stop, outcomes = threading.Event(), list[tuple[str, float]]()
+        threads = [threading.Thread(target=loop_requests, args=((ip, 8000), stop, outcomes))
+                   for _ in range(6)]  # fmt: skip
+        for t in threads:
+            t.start()
+        try:
+            time.sleep(1)
+            signalled = time.monotonic()
+            docker("kill", "--signal", "TERM", name)
+            exit_code = int(docker("wait", name, timeout=30).stdout)
+            time.sleep(0.3)
+        finally:
+            stop.set()
+            for t in threads:
+                t.join(30)
+    finally:
+        docker("rm", "--force", name, check=False)
+    before = Counter(kind for kind, at in outcomes if at < signalled)
+    after = Counter(kind for kind, at in outcomes if at >= signalled)
+    report(pytestconfig, f"SIGTERM, 2 workers: before {dict(before)}, after {dict(after)}")
+    assert exit_code == 0
+    assert set(before) == {"ok"}, before
+    assert set(after) <= {"ok", "refused", "unreachable"}, after
 
 
 def test_sigterm_finishes_the_request_in_flight_then_exits_0(
