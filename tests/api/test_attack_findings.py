@@ -1,14 +1,18 @@
 """Regressions for findings of an attack run that an in-process client can show: /metrics label
 sets bounded whatever the method, no open redirect on a trailing slash, a CORS refusal in
-problem+json, HEAD wherever GET is served, and rigid-body answers for tiny inertia. (The ones
-that need a real server are in tests/test_attacks.py.)"""
+problem+json, HEAD wherever GET is served, rigid-body answers for tiny inertia, no huge path
+echoed, and the concurrency limit counting requests once their body has arrived. (The ones that
+need a real server are in tests/test_attacks.py.)"""
 
 from __future__ import annotations
 
+import asyncio
 import re
 from collections.abc import Iterator
 
+import httpx
 import pytest
+from fastapi import Request
 from fastapi.testclient import TestClient
 
 from service.config import Settings
@@ -117,3 +121,30 @@ def test_a_huge_url_is_not_echoed_whole(client: TestClient) -> None:
     body = problem(r, 404, "not-found")
     assert len(r.content) < 2_000, len(r.content)
     assert body["instance"].endswith("(60005 characters)")
+
+
+def test_a_request_counts_against_the_limit_once_its_body_has_arrived() -> None:
+    """The refusal still comes, as a 503 problem, when the body of a request over the limit has
+    arrived (slow bodies themselves: tests/test_attacks.py)."""
+    app = create_app(Settings(max_in_flight=1, access_log=False))
+    release = asyncio.Event()
+
+    @app.post("/v1/slow")
+    async def slow(request: Request) -> dict[str, int]:
+        await request.body()
+        await release.wait()
+        return {"ok": 1}
+
+    async def scenario() -> tuple[int, httpx.Response]:
+        transport = httpx.ASGITransport(app=app)
+        async with httpx.AsyncClient(transport=transport, base_url="http://t") as c:
+            busy = asyncio.create_task(c.post("/v1/slow", content=b"x"))
+            await asyncio.sleep(0.05)
+            refused = await c.post("/v1/convert", json=CARDAN)
+            release.set()
+            return (await busy).status_code, refused
+
+    served, refused = asyncio.run(scenario())
+    assert served == 200
+    problem(refused, 503, "overloaded")
+    assert refused.headers["retry-after"] == "1"
