@@ -417,6 +417,7 @@ def test_stopping_a_replica_under_load_fails_no_request(
     try:
         time.sleep(2)
         started = time.monotonic()
+        victim = stack.container("service-2")  # (`ps` of compose v2 omits stopped ones)
         stopped = stack.run("stop", "--timeout", "10", "service-2")
         took = time.monotonic() - started
         time.sleep(3)  # and keep going on the one replica left
@@ -425,7 +426,7 @@ def test_stopping_a_replica_under_load_fails_no_request(
         for t in threads:
             t.join(30)
     assert stopped.returncode == 0, stopped.stderr
-    code = docker("inspect", "--format", "{{.State.ExitCode}}", stack.container("service-2"))
+    code = docker("inspect", "--format", "{{.State.ExitCode}}", victim)
     counts = Counter(outcomes)
     retried = sum(", " in e["upstream"] for e in proxy_log(stack, "/v1/convert"))
     report(
