@@ -124,6 +124,29 @@ PROBLEM_TYPES: dict[str, tuple[int, str, str]] = {
         "image/svg+xml (a picture of point paths) for a request without points. Accept "
         "application/json (or leave Accept out) for the JSON answer.",
     ),
+    "cors-refused": (
+        400,
+        "CORS preflight refused",
+        "A browser's preflight asked for an origin, method or header that the service does not "
+        "allow (origins: ROTATION_CORS_ORIGINS).",
+    ),
+    "headers-too-large": (
+        431,
+        "Request headers too large",
+        "Answered by the reverse proxy (deploy/nginx): a header line longer than 16 KB, or "
+        "all of them longer than 64 KB.",
+    ),
+    "uri-too-long": (
+        414,
+        "URI too long",
+        "Answered by the reverse proxy (deploy/nginx): a request line longer than 16 KB.",
+    ),
+    "upstream-unavailable": (
+        502,
+        "No replica answered",
+        "Answered by the reverse proxy (deploy/nginx): no replica could be reached (502) or "
+        "none answered in time (504); retry after Retry-After seconds.",
+    ),
     "not-found": (404, "Not found", "No route at this path."),
     "method-not-allowed": (405, "Method not allowed", "See the Allow header."),
     "http-error": (400, "HTTP error", "The request could not be served as sent."),
@@ -322,7 +345,7 @@ def problem_response(problem: ApiError, instance: str) -> Response:
         "title": title,
         "status": problem.status,
         "detail": problem.detail,
-        "instance": instance,
+        "instance": _echo(instance),  # a URL can be megabytes long
         "errors": problem.errors,
     }
     return Response(
@@ -359,10 +382,12 @@ def install(app: FastAPI) -> None:
         code = {404: "not-found", 405: "method-not-allowed", 413: "limit-exceeded"}.get(
             exc.status_code, "http-error"
         )
-        problem = ApiError(
-            code, str(exc.detail), status=exc.status_code, headers=exc.headers or None
-        )
-        return problem_response(problem, request.url.path)
+        detail = str(exc.detail)
+        path = request.url.path
+        if code == "not-found" and len(path) > 1 and path.endswith("/"):
+            detail += f"; paths have no trailing slash: {_echo(path.rstrip('/'))}"
+        problem = ApiError(code, detail, status=exc.status_code, headers=exc.headers or None)
+        return problem_response(problem, path)
 
     app.add_exception_handler(ApiError, on_problem)
     app.add_exception_handler(RotationError, on_rotation_error)
