@@ -100,12 +100,17 @@ def wait_for(condition: Callable[[], bool]) -> None:
 
 @contextmanager
 def held_request(server: Server) -> Iterator[None]:
-    """One request in flight on ``server`` (its body never finishes arriving) until exit, and
-    gone from the count after (/metrics is outside the limit)."""
+    """One request in flight on ``server`` until exit, and gone from the count after (/metrics
+    is outside the limit): a complete request for a ~30 MB answer whose reader never reads, so
+    the server waits to send it. (A request whose body never finishes arriving would not do:
+    the server counts a request against its limit only once its body is in.)"""
+    body = ('{"start": {"type": "cardan", "angles": [0, 0, 0]}, "end": {"type": "cardan", '
+            '"angles": [0, 0, 1]}, "frames": 10000, "points": ' + str([[1, 2, 3]] * 50) + "}")
     with socket.create_connection(("127.0.0.1", server.port)) as s:
-        head = "POST /v1/convert HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
-        head += f"X-API-Key: {API_KEY}\r\nContent-Length: 100\r\n\r\n{{"
-        s.sendall(head.encode())
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+        head = "POST /v1/slerp HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+        head += f"X-API-Key: {API_KEY}\r\nContent-Length: {len(body)}\r\n\r\n"
+        s.sendall(head.encode() + body.encode())
         wait_for(lambda: in_flight(server) >= 2)
         yield
     wait_for(lambda: in_flight(server) == 1)
