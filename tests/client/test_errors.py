@@ -104,8 +104,10 @@ def held_request(server: Server) -> Iterator[None]:
     is outside the limit): a complete request for a ~30 MB answer whose reader never reads, so
     the server waits to send it. (A request whose body never finishes arriving would not do:
     the server counts a request against its limit only once its body is in.)"""
-    body = ('{"start": {"type": "cardan", "angles": [0, 0, 0]}, "end": {"type": "cardan", '
-            '"angles": [0, 0, 1]}, "frames": 10000, "points": ' + str([[1, 2, 3]] * 50) + "}")
+    body = (
+        '{"start": {"type": "cardan", "angles": [0, 0, 0]}, "end": {"type": "cardan", '
+        '"angles": [0, 0, 1]}, "frames": 10000, "points": ' + str([[1, 2, 3]] * 50) + "}"
+    )
     with socket.create_connection(("127.0.0.1", server.port)) as s:
         s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
         head = "POST /v1/slerp HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
