@@ -12,8 +12,10 @@ tests/test_attacks.py), for three reasons, fixed here:
   client or proxy may retry anywhere: nothing was sent), not accepted and then reset.
 - Closing the listening socket resets the connections the kernel has queued on it but no worker
   has accepted yet (a few at every stop, with clients looping). :class:`DrainingServer` accepts
-  them all, then closes the socket, with nothing in between that could let another one in, and
-  serves them like the rest.
+  them all and closes the socket right after the accept that found none, and serves them like
+  the rest. A connection the kernel completes in the microseconds between that accept and the
+  close is still reset, as Linux has no way to stop listening that keeps the queue (none in 100
+  stops with 6 clients looping; a proxy that stops sending first sees none).
 - A worker closes connections without a request in progress at once; a request that had just
   arrived on one, not yet read from the socket, was reset with it. :class:`DrainingProtocol`
   gives such connections :data:`GRACE` seconds: a request that arrives then is answered, with
@@ -60,6 +62,8 @@ class DrainingServer(Server):
             socket.socket(fileno=os.dup(s.fileno())) for server in self.servers
             for s in server.sockets
         ]  # fmt: skip
+        for server in self.servers:  # the copies above keep the socket listening
+            server.close()
         queued: list[socket.socket] = []
         for listener in listeners:
             listener.setblocking(False)
@@ -67,11 +71,12 @@ class DrainingServer(Server):
                 try:
                     queued.append(listener.accept()[0])
                 except OSError:  # BlockingIOError: nothing more queued
+                    # at once: a connection the kernel queues from now until the socket's last
+                    # copy closes is reset, and nothing can shut that window (closing or
+                    # shutting down a listening socket resets its queue); here it lasts
+                    # microseconds, not the time it takes to close asyncio's servers.
+                    listener.close()
                     break
-        for server in self.servers:  # no await since the last accept: none can slip in
-            server.close()
-        for listener in listeners:
-            listener.close()
         loop = asyncio.get_running_loop()
         for conn in queued:
             await loop.connect_accepted_socket(self._protocol, conn)

@@ -134,8 +134,9 @@ def loop_requests(
     address: tuple[str, int], stop: threading.Event, outcomes: list[tuple[str, float]]
 ) -> None:
     """One new connection per request until ``stop`` (30 s at most); record each outcome and
-    when the connection was made: ok, refused or unreachable (no connection: safe to retry
-    anywhere), or reset."""
+    when the connection was made: ok, a bad answer, a reset (the request was sent and is lost),
+    or no connection (refused, or another error of connect: nothing was sent, safe to retry
+    anywhere), with the error's class and number, which tell the failures apart."""
     deadline = time.monotonic() + 30
     while not stop.is_set() and time.monotonic() < deadline:
         s = socket.socket()
@@ -143,8 +144,8 @@ def loop_requests(
         try:
             s.connect(address)
         except OSError as exc:  # refused; or no route, timed out: a container that is gone
-            kind = "refused" if isinstance(exc, ConnectionRefusedError) else "unreachable"
-            outcomes.append((kind, time.monotonic()))
+            kind = "refused" if isinstance(exc, ConnectionRefusedError) else "not connected"
+            outcomes.append((f"{kind} ({type(exc).__name__} {exc.errno})", time.monotonic()))
             s.close()
             time.sleep(0.01)
             continue
@@ -186,5 +187,8 @@ def test_sigterm_with_two_workers_resets_no_request() -> None:
     print(f"connected before SIGTERM: {dict(before)}; after: {dict(after)}")
     assert exit_code == 0
     assert set(before) == {"ok"}, before
-    assert set(after) <= {"ok", "refused"}, after
-    assert after["refused"] > 0  # the server did stop, and clients saw it stop
+    # a connection can fail at connect in other ways than refused, once in many stops (CI saw
+    # one): nothing was sent on it, so it loses no request (tests/container/ allows it too)
+    lost = {kind: n for kind, n in after.items() if not kind.startswith(("ok", "refused", "not "))}
+    assert not lost, after
+    assert any(kind.startswith("refused") for kind in after)  # it did stop, clients saw it stop
