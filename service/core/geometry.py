@@ -25,6 +25,7 @@ from ._arrays import TINY, Array, as_array, safe_norm
 from .errors import (
     InvalidWeightsError,
     LengthMismatchError,
+    NonFiniteError,
     NotUniqueError,
     ZeroNormError,
     first_index,
@@ -135,8 +136,17 @@ def align(source: Any, target: Any, weights: Any = None) -> tuple[Array, float, 
     rssd = scale * float(np.sqrt(ssd))
     zeta = (sigma[0] + sigma[1]) * (sigma[1] + sigma[2]) * (sigma[2] + sigma[0])
     kappa = sigma[0] * sigma[1] + sigma[1] * sigma[2] + sigma[2] * sigma[0]
-    # mean(w)/ζ (κ I + B Bᵀ) is homogeneous of degree -1 in the vectors' scale
-    sensitivity = np.mean(w) / zeta * (kappa * np.eye(3) + B @ B.T) / scale**2
+    # mean(w)/ζ (κ I + B Bᵀ) is homogeneous of degree -2 in the vectors' scale (divided twice:
+    # scale² is out of float64's range at either end)
+    with np.errstate(over="ignore", under="ignore"):
+        sensitivity = np.mean(w) / zeta * (kappa * np.eye(3) + B @ B.T) / scale / scale
+    if not np.isfinite(sensitivity).all():
+        raise NonFiniteError(
+            f"the sensitivity of vectors this short (largest component {scale:.3g}) overflows "
+            "float64: it grows as 1/length²; scale the vectors up (the rotation does not "
+            "depend on their scale)",
+            field="source",
+        )
     return matrix.to_quaternion(C, vectors="column"), rssd, sensitivity
 
 

@@ -143,6 +143,15 @@ def test_align_one_pair(client: TestClient) -> None:
             ["body", "source", 1],
         ),
         ({"source": [], "target": []}, 422, "length-mismatch", ["body", "source"]),
+        (
+            {
+                "source": [[1e-160, 0, 0], [0, 1e-160, 0]],
+                "target": [[0, 1e-160, 0], [1e-160, 0, 0]],
+            },
+            422,
+            "non-finite",
+            ["body", "source"],
+        ),
         ({"source": [[1, 0, 0]]}, 422, "validation-error", ["body", "target"]),
     ],
 )
@@ -151,6 +160,17 @@ def test_align_errors(
 ) -> None:
     error = problem(client.post("/v1/align", json=body), status, type_)
     assert error["errors"][0]["loc"] == loc
+
+
+def test_align_of_huge_vectors(client: TestClient) -> None:
+    """Pairs of vectors near float64's top: the half turn that swaps x and y (was a 500)."""
+    body = {"source": [[1e200, 0, 0], [0, 1e200, 0]], "target": [[0, 1e200, 0], [1e200, 0, 0]],
+            "preset": "scipy"}  # fmt: skip
+    out = post_ok(client, "/v1/align", body)
+    got = np.array([out["rotation"]["quaternion"][k] for k in "wxyz"])
+    assert rotation_distance(got, np.array([0, 0.5**0.5, 0.5**0.5, 0])) < 1e-15
+    assert out["rssd"] < 1e-14 * 1e200
+    assert np.all(np.array(out["sensitivity"]) == 0.0)  # ~1e-400: it underflows
 
 
 def test_align_limit(small_client: TestClient) -> None:

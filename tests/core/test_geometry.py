@@ -12,6 +12,7 @@ from service.core import geometry
 from service.core.errors import (
     InvalidWeightsError,
     LengthMismatchError,
+    NonFiniteError,
     NotUniqueError,
     RotationError,
     ZeroNormError,
@@ -63,6 +64,30 @@ def test_align_is_exact_for_exact_data_and_scale_free() -> None:
         assert rotation_distance(q, from_scipy(R)) < 1e-15
         assert rssd <= 1e-14 * scale
         assert sensitivity is not None and np.all(np.isfinite(sensitivity))
+
+
+@pytest.mark.parametrize("scale", [1e155, 1e200, 1e300])
+def test_align_of_huge_vectors(scale: float) -> None:
+    """The rotation and rssd of vectors near float64's top, and a sensitivity that is as small
+    as it is (it scales as 1/length²: scale**2 overflowed a Python float, a 500)."""
+    source = np.array([[1.0, 0, 0], [0, 2, 0], [0, 0, 3]])
+    R = Rotation.from_rotvec([0.3, -1.2, 0.4])
+    _, _, unit_sensitivity = geometry.align(source, R.apply(source))
+    q, rssd, sensitivity = geometry.align(source * scale, R.apply(source) * scale)
+    assert rotation_distance(q, from_scipy(R)) < 1e-15
+    assert rssd <= 1e-14 * scale
+    assert unit_sensitivity is not None and sensitivity is not None
+    np.testing.assert_allclose(sensitivity, unit_sensitivity / scale / scale, rtol=1e-12,
+                               atol=1e-320)  # fmt: skip
+
+
+def test_align_of_vectors_too_short_for_their_sensitivity() -> None:
+    """Below ~1e-154 the sensitivity (~1/length²) overflows: the error says so, and how to
+    avoid it (the rotation does not depend on the vectors' scale)."""
+    source = np.array([[1.0, 0, 0], [0, 2, 0]]) * 1e-160
+    with pytest.raises(NonFiniteError, match="scale the vectors up") as caught:
+        geometry.align(source, source[:, [1, 0, 2]])
+    assert caught.value.field == "source"
 
 
 @pytest.mark.parametrize(
