@@ -550,6 +550,10 @@ class Conventions:
             return clean(np.concatenate([axis, self.angles_out(angle)[..., None]], axis=-1))
         if form == "mrp":
             return clean(mrp.from_quaternion(q))
+        if form == "ypr":
+            assert self.output_ypr is not None  # resolve() refuses `ypr` without one
+            angles = euler.from_quaternion(q, self.output_ypr.sequence, "intrinsic")[0]
+            return clean(self.angles_out(angles) * np.array(self.output_ypr.signs, dtype=float))
         assert form == "davenport" and self.davenport is not None  # the schema ensures it
         return self.angles_out(davenport.from_quaternion(q, *self.davenport)[0])
 

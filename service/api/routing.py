@@ -238,7 +238,9 @@ class OperationRoute(APIRoute):
             body_type = Annotated[(body_type, *field_info.metadata)]
         self.adapter: TypeAdapter[Any] = TypeAdapter(body_type)
         self.fields_adapter: TypeAdapter[Any] | None = None
+        self.binary_field = ""  #: the body field a binary body carries (its other ones: query)
         if binary is not None:
+            self.binary_field = binary.field
             self.fields_model = self._fields_model(binary)
             self.fields_adapter = TypeAdapter(self.fields_model)
 
@@ -331,6 +333,19 @@ class OperationRoute(APIRoute):
             return domain_problem(error, ("body", error.field, *error.index))
         return domain_problem(error, ("body",))
 
+    def in_query(self, error: ApiError, body: Any) -> ApiError:
+        """``error``, its locations in the fields of a binary body's request moved from
+        ``body.<field>`` to the query parameter they came in, ``query.request.<field>``
+        (handlers and the conventions place them in the body, as for a JSON request)."""
+        if self.binary_field and type(body) is self.fields_model:
+            error.errors = [
+                {**e, "loc": [*QUERY_LOC, *loc[1:]]}
+                if len(loc := e["loc"]) > 1 and loc[0] == "body" and loc[1] != self.binary_field
+                else e
+                for e in error.errors
+            ]
+        return error
+
     def respond(
         self, body: Any, answer: str | None, settings: Settings
     ) -> tuple[bytes, str, dict[str, str]]:
@@ -346,7 +361,9 @@ class OperationRoute(APIRoute):
             with np.errstate(all="ignore"):
                 payload = endpoint(**kwargs)
         except RotationError as exc:
-            raise self.locate(exc, body) from None
+            raise self.in_query(self.locate(exc, body), body) from None
+        except ApiError as exc:
+            raise self.in_query(exc, body) from None
         if answer is None:
             return orjson.dumps(payload, default=_contiguous, option=NUMPY), JSON_MEDIA_TYPE, {}
         headers = {"X-Conventions": orjson.dumps(payload.get("conventions", {})).decode()}

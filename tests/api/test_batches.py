@@ -382,6 +382,29 @@ def test_binary_quaternions_in_one_form_out(
     np.testing.assert_array_equal(np.frombuffer(raw.content, "<f8").reshape(shape), got)
 
 
+def test_binary_ypr_answer_is_yaw_pitch_roll(client: TestClient) -> None:
+    """`ypr` as the one form of a binary answer: (n, 3) of yaw, pitch, roll, the JSON answer's
+    numbers (it was a 500), for JSON and binary requests alike."""
+    request = {"preset": "directx", "to": ["ypr"], "unit": "deg"}
+    as_json = send(client, npy(Q), request, accept="application/json").json()["rotations"]
+    expected = np.array([[r["ypr"][k] for k in ("yaw", "pitch", "roll")] for r in as_json])
+    r = send(client, npy(Q), request)
+    assert r.status_code == 200, r.text
+    np.testing.assert_array_equal(np.load(io.BytesIO(r.content)), expected)
+    one = client.post(
+        "/v1/convert",
+        json={**request, "rotation": as_rotation(Q[0])},
+        headers={"accept": NPY},
+    )
+    assert one.status_code == 200, one.text
+    np.testing.assert_array_equal(np.load(io.BytesIO(one.content)), expected[:1])
+    # an Unreal FRotator's signs: pitch and roll as Unreal writes them
+    unreal = {"preset": "unreal", "to": ["ypr"]}
+    got = np.load(io.BytesIO(send(client, npy(Q), unreal).content))
+    json_ypr = send(client, npy(Q), unreal, accept="application/json").json()["rotations"]
+    np.testing.assert_array_equal(got[:, 1], [r["ypr"]["pitch"] for r in json_ypr])
+
+
 def test_binary_batch_with_davenport_and_euler_conventions(client: TestClient) -> None:
     request = {
         "to": ["davenport"],
@@ -456,6 +479,44 @@ def test_binary_batch_json_answer_and_mirror(client: TestClient) -> None:
             422,
             "validation-error",
             ["query", "request", "rotations"],
+        ),
+        # the checks of the conventions, which run after the schema's (they said "body")
+        (npy(Q), {"to": ["ypr"]}, NPY, 422, "no-ypr", ["query", "request", "to", 0]),
+        (
+            npy(Q),
+            {"axes": "RRR"},
+            "application/json",
+            422,
+            "invalid-axes",
+            ["query", "request", "axes"],
+        ),
+        (
+            npy(Q),
+            {"axes": "RUF", "handedness": "right"},
+            "application/json",
+            422,
+            "conflicting-handedness",
+            ["query", "request", "handedness"],
+        ),
+        (
+            npy(Q),
+            {
+                "to": ["davenport"],
+                "davenport": {"axes": [[1, 0, 0], [1, 0, 0], [0, 0, 1]], "frame": "intrinsic"},
+            },
+            NPY,
+            422,
+            "invalid-davenport-axes",
+            ["query", "request", "davenport", "axes"],
+        ),
+        # no rotations at all, as a JSON `rotations: []` is refused
+        (
+            npy(np.empty((0, 4))),
+            {"to": ["matrix"]},
+            NPY,
+            422,
+            "validation-error",
+            ["body", "rotations"],
         ),
     ],
 )

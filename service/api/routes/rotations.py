@@ -15,7 +15,7 @@ from ...core.errors import LengthMismatchError
 from ..conventions import CONVENTIONS_DOC, Conventions, resolve
 from ..errors import INDEX, ApiError, Loc, check_count, domain_problem, item, sources
 from ..openapi import PROBLEMS
-from ..routing import QUERY_LOC, AppSettings, Binary, OperationRoute, binary_example, serving
+from ..routing import AppSettings, Binary, OperationRoute, binary_example, serving
 from ..schemas.common import ConventionsOut, RotationIn
 from ..schemas.rotations import (
     ComposeBatchResponse,
@@ -118,6 +118,9 @@ def _convert_quaternions(body: ConvertRequest, conv: Conventions, settings: Sett
     """The request's rotations (n, 4) (one for `rotation`), from JSON or a binary body."""
     rows: Any = body.rotations
     if isinstance(rows, np.ndarray):  # a binary body of quaternions (w, x, y, z)
+        if not len(rows):  # as JSON `rotations: []` is refused by the schema
+            msg = "the binary body holds no rotations: send at least one row (w, x, y, z)"
+            raise ApiError("validation-error", msg, [item(("body", "rotations"), msg, "too_short")])
         check_count(len(rows), settings.max_rotations, ("body", "rotations"), "rotations")
         with sources(quaternion=("body", "rotations", INDEX)):
             return conv.quaternions(rows)
@@ -129,10 +132,8 @@ def _convert_quaternions(body: ConvertRequest, conv: Conventions, settings: Sett
 def convert_array(body: ConvertRequest, settings: AppSettings) -> ConvertArray:
     """/v1/convert answering one array (``Accept: application/x-npy``): the one form of `to`."""
     if len(body.to) != 1:
-        binary = isinstance(body.rotations, np.ndarray)
-        loc: Loc = (*QUERY_LOC, "to") if binary else ("body", "to")
         msg = "a binary answer holds one form: name exactly one in `to` (or accept JSON)"
-        raise ApiError("validation-error", msg, [item(loc, msg, "one_form")])
+        raise ApiError("validation-error", msg, [item(("body", "to"), msg, "one_form")])
     conv = resolve(body)
     q = _convert_quaternions(body, conv, settings)
     return {"array": conv.form_array(q, body.to[0]), "conventions": conv.echo()}
@@ -150,8 +151,8 @@ QUATERNIONS = Binary(
     "--data-binary @quaternions.npy -o matrices.npy",
     shape="with exactly one form in `to`, that form for every rotation: quaternion (n, 4) "
     "w x y z; matrix (n, 3, 3) in `vectors` convention; cardan, euler, rotation_vector, mrp, "
-    "davenport (n, 3); axis_angle (n, 4) axis x y z, angle. No gimbal-lock flags; a JSON "
-    "`rotation` answers n = 1",
+    "davenport (n, 3); ypr (n, 3) yaw pitch roll; axis_angle (n, 4) axis x y z, angle. No "
+    "gimbal-lock flags; a JSON `rotation` answers n = 1",
 )
 
 
