@@ -58,4 +58,9 @@ def with_references() -> FastAPI:
         R = _cardan_row_matrix(*body.angles)
         return {"points": (np.array(body.points) @ R).tolist()}
 
+    # First in the route list, as /healthz is: routes are matched in order, and passing over
+    # the service's included routers costs up to ~50 µs (FastAPI 0.167), which a control added
+    # last would measure instead of what a POST itself costs.
+    ours = [r for r in app.router.routes if getattr(r, "path", "").startswith("/bench/")]
+    app.router.routes[:] = ours + [r for r in app.router.routes if r not in ours]
     return app

@@ -321,8 +321,9 @@ def print_wrk_table(table: list[tuple[Load, float, float]], rounds: int, seconds
     print(f"\nSmall requests under wrk (1 thread, 32 connections, 1 worker; median of {rounds} "
           f"alternating rounds of {seconds:g} s)")  # fmt: skip
     print(f"{'request':<45} {'req/s':>8}  {'ratio':>6}  {'of':<36} target")
-    print("(the controls are routes that read the body and do no work: what a POST, or a POST")
-    print(" with a 24 KB body and answer, costs on this stack, the ceiling for those below them)")
+    print("(the controls are routes first in the route list that read the body and do no work:"
+          " what a\n POST, or a POST with a 24 KB body and answer, costs on this stack apart from"
+          " route matching)")  # fmt: skip
     for load, rate, ratio in table:
         shown = f"{ratio:6.2f}" if ratio == ratio else "      "
         print(f"{load.name:<45} {rate:>8,.0f}  {shown}  {load.against:<36} {load.target}")
