@@ -161,6 +161,12 @@ def loop_requests(
             s.close()
 
 
+def lost(outcomes: Counter[str]) -> dict[str, int]:
+    """The outcomes of :func:`loop_requests` that lost a request: resets and bad answers (a
+    connect that failed, refused or otherwise, sent nothing: safe to retry anywhere)."""
+    return {k: n for k, n in outcomes.items() if not k.startswith(("ok", "refused", "not "))}
+
+
 def test_sigterm_with_two_workers_resets_no_request() -> None:
     """SIGTERM to the supervisor (as `docker stop` sends it) while 6 clients loop: every
     request that got a connection is answered; the others are refused, never reset (8 were)."""
@@ -188,7 +194,6 @@ def test_sigterm_with_two_workers_resets_no_request() -> None:
     assert exit_code == 0
     assert set(before) == {"ok"}, before
     # a connection can fail at connect in other ways than refused, once in many stops (CI saw
-    # one): nothing was sent on it, so it loses no request (tests/container/ allows it too)
-    lost = {kind: n for kind, n in after.items() if not kind.startswith(("ok", "refused", "not "))}
-    assert not lost, after
+    # one): nothing was sent on it, so it loses no request
+    assert not lost(after), after
     assert any(kind.startswith("refused") for kind in after)  # it did stop, clients saw it stop

@@ -26,7 +26,7 @@ import pytest
 from service.api import pages
 
 from ..servers import free_port
-from ..test_attacks import loop_requests
+from ..test_attacks import loop_requests, lost
 from .docker import RUN, docker, logs, report
 
 pytestmark = pytest.mark.skipif(
@@ -203,7 +203,7 @@ def test_sigterm_with_two_workers_resets_no_request(
     report(pytestconfig, f"SIGTERM, 2 workers: before {dict(before)}, after {dict(after)}")
     assert exit_code == 0
     assert set(before) == {"ok"}, before
-    assert set(after) <= {"ok", "refused", "unreachable"}, after
+    assert not lost(after), after  # refused, or unreachable: the container is gone
 
 
 def test_sigterm_finishes_the_request_in_flight_then_exits_0(
