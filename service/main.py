@@ -49,7 +49,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     )
     app.state.settings = settings
     app.state.metrics = observability.Metrics()
-    observability.configure_logging(settings)
+    observability.configure_logging()
     errors.install(app)
     middleware.install(app, settings)
     # Routes are matched in order, at a cost per route passed over: the probe first, then the

@@ -310,4 +310,4 @@ def install(app: FastAPI, settings: Settings) -> None:
             expose_headers=["X-Request-ID", "Retry-After", "X-Conventions"],
             max_age=600,
         )
-    app.add_middleware(RequestContext, metrics=app.state.metrics)
+    app.add_middleware(RequestContext, metrics=app.state.metrics, access_log=settings.access_log)

@@ -42,7 +42,6 @@ from prometheus_client import (
 )
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
-from ..config import Settings
 from .errors import ApiError, problem_response
 from .errors import logger as errors_log
 
@@ -104,7 +103,7 @@ class JsonFormatter(logging.Formatter):
         return json.dumps(entry, separators=(",", ":"))
 
 
-def configure_logging(settings: Settings) -> None:
+def configure_logging() -> None:
     """JSON lines on stdout for the service's loggers (uvicorn keeps its own)."""
     root = logging.getLogger("service")
     if not any(getattr(h, "_service_json", False) for h in root.handlers):
@@ -114,7 +113,6 @@ def configure_logging(settings: Settings) -> None:
         root.addHandler(handler)
         root.propagate = False
     root.setLevel(logging.INFO)
-    access_log.disabled = not settings.access_log
 
 
 def _route_template(scope: Scope) -> str:
@@ -125,9 +123,10 @@ def _route_template(scope: Scope) -> str:
 class RequestContext:
     """Outermost middleware: request id, one access-log line and metrics per request."""
 
-    def __init__(self, app: ASGIApp, metrics: Metrics) -> None:
+    def __init__(self, app: ASGIApp, metrics: Metrics, access_log: bool = True) -> None:
         self.app = app
         self.metrics = metrics
+        self.access_log = access_log  # per app: ROTATION_ACCESS_LOG
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] != "http":
@@ -171,7 +170,7 @@ class RequestContext:
             self.metrics.requests.labels(*labels).inc()
             self.metrics.latency.labels(*labels).observe(elapsed)
             # probes every few seconds would drown the log; they are still counted above
-            if scope["path"] != "/healthz" or status != 200:
+            if self.access_log and (scope["path"] != "/healthz" or status != 200):
                 self._log(scope, request_id, route, status, elapsed)
 
     @staticmethod

@@ -238,9 +238,7 @@ class OperationRoute(APIRoute):
             body_type = Annotated[(body_type, *field_info.metadata)]
         self.adapter: TypeAdapter[Any] = TypeAdapter(body_type)
         self.fields_adapter: TypeAdapter[Any] | None = None
-        self.binary_field = ""  #: the body field a binary body carries (its other ones: query)
         if binary is not None:
-            self.binary_field = binary.field
             self.fields_model = self._fields_model(binary)
             self.fields_adapter = TypeAdapter(self.fields_model)
 
@@ -337,10 +335,11 @@ class OperationRoute(APIRoute):
         """``error``, its locations in the fields of a binary body's request moved from
         ``body.<field>`` to the query parameter they came in, ``query.request.<field>``
         (handlers and the conventions place them in the body, as for a JSON request)."""
-        if self.binary_field and type(body) is self.fields_model:
+        binary = self.serving.binary
+        if binary is not None and type(body) is self.fields_model:
             error.errors = [
                 {**e, "loc": [*QUERY_LOC, *loc[1:]]}
-                if len(loc := e["loc"]) > 1 and loc[0] == "body" and loc[1] != self.binary_field
+                if len(loc := e["loc"]) > 1 and loc[0] == "body" and loc[1] != binary.field
                 else e
                 for e in error.errors
             ]

@@ -161,6 +161,28 @@ def test_access_log_is_one_json_line_per_request(client: TestClient) -> None:
     assert entry["duration_ms"] >= 0
 
 
+def test_access_log_setting_is_the_apps_own() -> None:
+    """Two apps in one process (tests, the benchmarks): the one made with access_log=False
+    does not switch off the other's log (it toggled the shared logger, so whichever app was
+    made last decided for both)."""
+    records: list[logging.LogRecord] = []
+
+    class Collect(logging.Handler):
+        def emit(self, record: logging.LogRecord) -> None:
+            records.append(record)
+
+    logged, quiet = create_app(Settings()), create_app(Settings(access_log=False))
+    handler, logger = Collect(), logging.getLogger("service.access")
+    logger.addHandler(handler)
+    try:
+        with TestClient(logged) as a, TestClient(quiet) as b:
+            a.post("/v1/convert", json=CARDAN, headers={"x-request-id": "logged"})
+            b.post("/v1/convert", json=CARDAN, headers={"x-request-id": "quiet"})
+    finally:
+        logger.removeHandler(handler)
+    assert [r.fields["request_id"] for r in records] == ["logged"]  # type: ignore[attr-defined]
+
+
 def test_metrics_count_requests_per_route_and_status() -> None:
     with TestClient(create_app(Settings())) as c:
         for _ in range(3):
