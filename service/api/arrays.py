@@ -22,7 +22,7 @@ import warnings
 import numpy as np
 from numpy.lib import format as npy_format
 
-from ..core import Array
+from ..core import Array, all_finite
 from .errors import ApiError, item
 
 NPY = "application/x-npy"
@@ -98,7 +98,7 @@ def decode(raw: bytes, media: str, field: str = "points", columns: int = 3) -> A
             shape, order="F" if fortran else "C"
         )
         array = array.astype(np.float64, copy=False)
-    if not np.isfinite(array).all():
+    if not all_finite(array):
         index = int(np.argmin(np.isfinite(array).all(axis=1)))
         msg = f"{field} {index} has a non-finite value"
         raise ApiError("non-finite", msg, [item(("body", field, index), msg, "finite_number")])
@@ -131,6 +131,10 @@ def negotiate(accept: str, offered: tuple[str, ...] = BINARY_TYPES) -> str | Non
 
     The first acceptable type in the header wins; ``q=0`` excludes a type.
     """
+    if not accept:
+        return None
+    if accept in offered:  # the header is one offered type, as the service's clients send it
+        return accept
     for part in accept.split(","):
         media, *params = (p.strip().lower() for p in part.split(";"))
         if any(p.startswith("q=") and _quality(p[2:]) == 0 for p in params):

@@ -36,6 +36,7 @@ from ..core import (
     TINY,
     Array,
     RotationError,
+    all_finite,
     axes,
     axis_angle,
     davenport,
@@ -111,7 +112,7 @@ def non_finite_result() -> ApiError:
 def clean(values: Array) -> Array:
     """``values`` as they may leave: finite (else 422 non-finite-result) and with -0.0 turned
     into 0.0 (``+ 0.0``, in place when the array owns its data: results are fresh arrays)."""
-    if not np.isfinite(values).all():
+    if not all_finite(values):
         raise non_finite_result()
     if values.flags.owndata and values.flags.writeable:
         values += 0.0

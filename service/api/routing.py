@@ -156,6 +156,8 @@ def query_value(scope: Scope, name: str) -> str | None:
     """The last value of query parameter ``name``, as Starlette's ``query_params`` would give
     it, without building them all."""
     found = None
+    if not scope["query_string"]:
+        return found
     for part in scope["query_string"].decode("latin-1").split("&"):
         key, _, value = part.partition("=")
         if unquote_plus(key) == name:
@@ -347,7 +349,7 @@ class OperationRoute(APIRoute):
 
     def respond(
         self, body: Any, answer: str | None, settings: Settings
-    ) -> tuple[bytes, str, dict[str, str]]:
+    ) -> tuple[bytes, str, RawHeaders]:
         kwargs = {self.body_param.name: body}
         if self.settings_param:
             kwargs[self.settings_param] = settings
@@ -364,8 +366,9 @@ class OperationRoute(APIRoute):
         except ApiError as exc:
             raise self.in_query(exc, body) from None
         if answer is None:
-            return orjson.dumps(payload, default=_contiguous, option=NUMPY), JSON_MEDIA_TYPE, {}
-        headers = {"X-Conventions": orjson.dumps(payload.get("conventions", {})).decode()}
+            return orjson.dumps(payload, default=_contiguous, option=NUMPY), JSON_MEDIA_TYPE, []
+        # orjson writes UTF-8, which the conventions' ASCII names are in any header encoding
+        headers = [(b"x-conventions", orjson.dumps(payload.get("conventions", {})))]
         for rendering in self.serving.renderings:
             if answer == rendering.media_type:
                 return rendering.render(payload), answer, headers
@@ -377,7 +380,7 @@ class OperationRoute(APIRoute):
         accepted = (JSON_MEDIA_TYPE, *arrays.BINARY_TYPES) if binary else (JSON_MEDIA_TYPE,)
         offload = self.serving.offload
         answers = self.answers
-        vary = {"Vary": "Accept"} if answers else {}
+        vary = [(b"vary", b"Accept")] if answers else []
 
         async def handle(request: Request) -> Response:
             scope = request.scope
@@ -400,7 +403,7 @@ class OperationRoute(APIRoute):
             drawn = answer is not None and answer not in arrays.BINARY_TYPES
             if offload is True or len(raw) > limit or drawn:
 
-                def work() -> tuple[bytes, str, dict[str, str]]:
+                def work() -> tuple[bytes, str, RawHeaders]:
                     return self.respond(self.parse(raw, media, query, settings), answer, settings)
 
                 data, media_out, extra = await run_in_threadpool(work)
@@ -412,11 +415,27 @@ class OperationRoute(APIRoute):
                     )
                 else:
                     data, media_out, extra = self.respond(body, answer, settings)
-            return Response(
-                data, media_type=media_out, headers={**extra, **vary} if vary else extra
-            )
+            return Answer(data, media_out, extra + vary if vary else extra)
 
         return handle
+
+
+RawHeaders = list[tuple[bytes, bytes]]
+
+
+class Answer(Response):
+    """A 200 answer whose headers are given as they are sent. Starlette's ``Response`` builds
+    them from a mapping, encoding and searching it (~2.5 µs of a ~100 µs request)."""
+
+    def __init__(self, body: bytes, media_type: str, headers: RawHeaders) -> None:
+        self.status_code = 200
+        self.background = None
+        self.body = body
+        self.raw_headers = [
+            (b"content-length", str(len(body)).encode()),
+            (b"content-type", media_type.encode()),
+            *headers,
+        ]
 
 
 NUMPY = orjson.OPT_SERIALIZE_NUMPY

@@ -25,13 +25,14 @@ from . import (
     single,
     transform,
 )
-from ._arrays import TINY, Array, safe_norm
+from ._arrays import TINY, Array, all_finite, safe_norm
 from .errors import RotationError
 
 __all__ = [
     "TINY",
     "Array",
     "RotationError",
+    "all_finite",
     "axes",
     "axis_angle",
     "davenport",

@@ -146,6 +146,19 @@ def test_limits_and_overflow(small_client: TestClient, client: TestClient) -> No
             "non-finite-result")  # fmt: skip
 
 
+def test_finite_values_whose_sum_overflows_are_answered(client: TestClient) -> None:
+    """The finiteness checks of a binary body and of a result may start from a sum, which
+    overflows for these finite values: they must then look at the values themselves."""
+    big = np.full((4, 3), 1e308)
+    identity = {"rotation": {"type": "quaternion", "w": 1, "x": 0, "y": 0, "z": 0}}
+    r = send(client, "/v1/rotate", npy(big), request=identity)
+    assert r.status_code == 200, r.text
+    np.testing.assert_array_equal(np.load(io.BytesIO(r.content)), big)
+    r = client.post("/v1/rotate", json={**identity, "points": big.tolist()})
+    assert r.status_code == 200, r.text
+    assert r.json()["points"] == big.tolist()
+
+
 def test_binary_only_where_arrays_are(client: TestClient) -> None:
     r = client.post("/v1/compose", content=npy(POINTS), headers={"content-type": NPY})
     problem(r, 415, "unsupported-media-type")

@@ -32,6 +32,8 @@ from ..schemas.rotations import (
     RotateResponse,
 )
 
+# Routes are matched in the order they are defined, FastAPI passing over each one before ours
+# twice per request (~1 µs each time): convert and rotate, the most asked for, come first.
 router = APIRouter(prefix="/v1", tags=["rotations"], route_class=OperationRoute)
 
 CONVERT_EXAMPLES = {
@@ -183,54 +185,6 @@ def convert(
     return {"rotation": conv.render_one(q1, body.to), "conventions": conv.echo()}
 
 
-INVERSE_EXAMPLES = {
-    "one": {
-        "summary": "The inverse of 90° about Z is −90° about Z",
-        "value": {
-            "unit": "deg",
-            "rotation": {"type": "axis_angle", "axis": [0, 0, 1], "angle": 90},
-            "to": ["axis_angle", "quaternion"],
-        },
-    },
-    "batch": {
-        "summary": "Inverses of a batch, as Cardan angles",
-        "value": {
-            "unit": "deg",
-            "rotations": [
-                {"type": "cardan", "angles": [10, 20, 30]},
-                {"type": "quaternion", "w": 0, "x": 1, "y": 0, "z": 0},
-            ],
-            "to": ["cardan"],
-        },
-    },
-}
-
-
-@router.post(
-    "/inverse",
-    summary="Invert rotations",
-    description="The inverse of one rotation (`rotation`) or of each of a batch (`rotations`): "
-    "the rotation that undoes it, q⁻¹ = q̄ (the transposed matrix, in either `vectors` "
-    "convention). It is the inverse in the output coordinates, which is the same rotation "
-    "whichever coordinates it is computed in.\n" + CONVENTIONS_DOC,
-    response_model=ConvertResponse | ConvertBatchResponse,
-    responses=PROBLEMS,
-)
-@serving(inline_max_bytes=16 * 1024)  # as convert
-def inverse(
-    body: Annotated[InverseRotationRequest, Body(openapi_examples=INVERSE_EXAMPLES)],
-    settings: AppSettings,
-) -> ConvertResponse | ConvertBatchResponse:
-    conv = resolve(body)
-    if "rotations" in body.model_fields_set:
-        q = batch(conv, body.rotations, "rotations", settings)
-        return {"rotations": conv.render(quaternion.conjugate(q), body.to),
-                "conventions": conv.echo()}  # fmt: skip
-    q1 = conv.rotation(body.rotation, ("body", "rotation"), settings)
-    return {"rotation": conv.render_one(quaternion.conjugate(q1), body.to),
-            "conventions": conv.echo()}  # fmt: skip
-
-
 POINTS = Binary(
     result=lambda payload: payload["points"],
     example=binary_example("/v1/rotate", '{"rotation": {"type": "cardan", "angles": [0, 0, 1]}}'),
@@ -312,6 +266,54 @@ def rotate(
         turned = quaternion.apply(conv.rotation(body.rotation, ("body", "rotation"), settings),
                                   points)  # fmt: skip
     return {"points": conv.points_out(turned), "conventions": conv.echo()}
+
+
+INVERSE_EXAMPLES = {
+    "one": {
+        "summary": "The inverse of 90° about Z is −90° about Z",
+        "value": {
+            "unit": "deg",
+            "rotation": {"type": "axis_angle", "axis": [0, 0, 1], "angle": 90},
+            "to": ["axis_angle", "quaternion"],
+        },
+    },
+    "batch": {
+        "summary": "Inverses of a batch, as Cardan angles",
+        "value": {
+            "unit": "deg",
+            "rotations": [
+                {"type": "cardan", "angles": [10, 20, 30]},
+                {"type": "quaternion", "w": 0, "x": 1, "y": 0, "z": 0},
+            ],
+            "to": ["cardan"],
+        },
+    },
+}
+
+
+@router.post(
+    "/inverse",
+    summary="Invert rotations",
+    description="The inverse of one rotation (`rotation`) or of each of a batch (`rotations`): "
+    "the rotation that undoes it, q⁻¹ = q̄ (the transposed matrix, in either `vectors` "
+    "convention). It is the inverse in the output coordinates, which is the same rotation "
+    "whichever coordinates it is computed in.\n" + CONVENTIONS_DOC,
+    response_model=ConvertResponse | ConvertBatchResponse,
+    responses=PROBLEMS,
+)
+@serving(inline_max_bytes=16 * 1024)  # as convert
+def inverse(
+    body: Annotated[InverseRotationRequest, Body(openapi_examples=INVERSE_EXAMPLES)],
+    settings: AppSettings,
+) -> ConvertResponse | ConvertBatchResponse:
+    conv = resolve(body)
+    if "rotations" in body.model_fields_set:
+        q = batch(conv, body.rotations, "rotations", settings)
+        return {"rotations": conv.render(quaternion.conjugate(q), body.to),
+                "conventions": conv.echo()}  # fmt: skip
+    q1 = conv.rotation(body.rotation, ("body", "rotation"), settings)
+    return {"rotation": conv.render_one(quaternion.conjugate(q1), body.to),
+            "conventions": conv.echo()}  # fmt: skip
 
 
 COMPOSE_EXAMPLES = {
