@@ -2,11 +2,16 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
-from fastapi import FastAPI, Request
+from fastapi import APIRouter, FastAPI, Request
 from fastapi.responses import Response
 from pydantic import BaseModel
 
+from service.api.routes.rotations import POINTS
+from service.api.routing import OperationRoute, serving
+from service.api.schemas.rotations import ConvertRequest, RotateRequest
 from service.main import create_app
 
 
@@ -63,4 +68,39 @@ def with_references() -> FastAPI:
     # last would measure instead of what a POST itself costs.
     ours = [r for r in app.router.routes if getattr(r, "path", "").startswith("/bench/")]
     app.router.routes[:] = ours + [r for r in app.router.routes if r not in ours]
+    return app
+
+
+#: Operations that do no work, for :func:`with_no_ops`.
+no_ops = APIRouter(prefix="/bench/no-op", route_class=OperationRoute)
+_ONE_QUATERNION = {"rotation": {"quaternion": {"w": 1.0, "x": 0.0, "y": 0.0, "z": 0.0}}}
+
+
+@no_ops.post("/convert", include_in_schema=False)
+def no_op_convert(body: ConvertRequest) -> Any:
+    """/v1/convert's request parsed and checked as /v1/convert's is; a constant answer."""
+    return _ONE_QUATERNION
+
+
+@no_ops.post("/rotate", include_in_schema=False)
+@serving(binary=POINTS)
+def no_op_rotate(body: RotateRequest) -> Any:
+    """/v1/rotate's request (a binary body too) parsed as /v1/rotate's is; the points answered
+    as they came."""
+    return {"points": np.asarray(body.points), "conventions": {}}
+
+
+def with_no_ops() -> FastAPI:
+    """:func:`with_references`, with operations that do no work (:data:`no_ops`) on a router
+    included just before the service's operations, where FastAPI matches them as it matches
+    /v1/convert and /v1/rotate. What they cost, compared with /healthz, is the part of an
+    operation's request that its work cannot reduce: FastAPI's routing of included routers and
+    the operation route's reading, parsing, checking and answering. (The operations of this app
+    pass over one more router than in the service's own.)"""
+    app = with_references()
+    app.include_router(no_ops)
+    router = app.router.routes.pop()
+    # after the first included router, the probe's
+    probe = next(i for i, r in enumerate(app.router.routes) if type(r) is type(router))
+    app.router.routes.insert(probe + 1, router)
     return app

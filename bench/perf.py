@@ -287,15 +287,43 @@ def run_wrk(port: int, load: Load, seconds: float, folder: str, cpus: set[int] |
     return float(found[1])
 
 
-def wrk_table(port: int, seconds: float, rounds: int) -> list[tuple[Load, float, float]]:
+def no_op_loads(points: np.ndarray) -> list[Load]:
+    """For ``--no-ops``: each operation beside a route that parses its request as it does and
+    answers without working (bench.apps.with_no_ops), and the controls."""
+    loads = {load.name: load for load in wrk_loads(points)}
+    convert, rotate = (loads["convert 1 rotation, quaternion only"],
+                       loads[f"rotate {len(points):,} points, .npy in and out"])  # fmt: skip
+    return [
+        loads["GET /healthz"],
+        loads["control: bare POST route, same body"],
+        Load("no-op convert (parses, answers a constant)", "/bench/no-op/convert", convert.body),
+        convert,
+        loads["control: bare POST route echoing the .npy"],
+        Load("no-op rotate (parses, answers the points)",
+             with_path(rotate.path, "/bench/no-op/rotate"), rotate.body, rotate.content_type,
+             rotate.accept),
+        rotate,
+    ]  # fmt: skip
+
+
+def with_path(path: str, new: str) -> str:
+    """``path`` with its query kept and its path replaced by ``new``."""
+    return new + path[path.index("?") :]
+
+
+def wrk_table(
+    port: int, seconds: float, rounds: int, no_ops: bool = False
+) -> list[tuple[Load, float, float]]:
     """(load, median requests/s, median ratio to its reference) for every load."""
-    loads = wrk_loads(np.random.default_rng(2).normal(size=(1000, 3)))
+    points = np.random.default_rng(2).normal(size=(1000, 3))
+    loads = no_op_loads(points) if no_ops else wrk_loads(points)
+    app = "bench.apps:with_no_ops" if no_ops else "bench.apps:with_references"
     cpus = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else []
     server_cpus, wrk_cpus = ({cpus[0]}, set(cpus[1:])) if len(cpus) > 1 else (None, None)
     rates: dict[str, list[float]] = {load.name: [] for load in loads}
     with (
         tempfile.TemporaryDirectory() as folder,
-        server(port, app="bench.apps:with_references") as proc,
+        server(port, app=app) as proc,
     ):
         with open(os.path.join(folder, "load.lua"), "w") as f:
             f.write(WRK_SCRIPT)
@@ -344,9 +372,15 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--skip-http", action="store_true")
     parser.add_argument("--rounds", type=int, default=5, help="wrk rounds (default 5)")
     parser.add_argument("--wrk-only", action="store_true", help="only the wrk table")
+    parser.add_argument("--no-ops", action="store_true",
+                        help="only a wrk table of the operations beside routes that parse their "
+                        "requests and do no work: what their work costs, and what the rest "
+                        "does")  # fmt: skip
     args = parser.parse_args(argv)
-    if args.wrk_only:
-        print_wrk_table(wrk_table(args.port + 1, 3.0, args.rounds), args.rounds, 3.0)
+    if args.wrk_only or args.no_ops:
+        rounds, seconds = (1, 1.0) if args.quick else (args.rounds, 3.0)
+        table = wrk_table(args.port + 1, seconds, rounds, no_ops=args.no_ops)
+        print_wrk_table(table, rounds, seconds)
         return
     core_sizes = [1, 1000] if args.quick else [1, 1000, 1_000_000]
     http_sizes = [1000, 10_000] if args.quick else [1000, 100_000, 1_000_000]
