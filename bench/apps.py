@@ -9,7 +9,8 @@ from fastapi import APIRouter, FastAPI, Request
 from fastapi.responses import Response
 from pydantic import BaseModel
 
-from service.api.routes.rotations import POINTS
+from service.api.conventions import resolve
+from service.api.routes.rotations import POINTS, QUATERNIONS
 from service.api.routing import OperationRoute, serving
 from service.api.schemas.rotations import ConvertRequest, RotateRequest
 from service.main import create_app
@@ -71,14 +72,20 @@ def with_references() -> FastAPI:
     return app
 
 
-#: Operations that do no work, for :func:`with_no_ops`.
+#: Operations that do no work, for :func:`with_no_ops`: served as /v1/convert and /v1/rotate
+#: are (the same ``serving`` options), answering what they answer for the default conventions.
 no_ops = APIRouter(prefix="/bench/no-op", route_class=OperationRoute)
-_ONE_QUATERNION = {"rotation": {"quaternion": {"w": 1.0, "x": 0.0, "y": 0.0, "z": 0.0}}}
+_REQUEST = b'{"rotation": {"type": "mrp", "vector": [0, 0, 0]}}'
+_ECHO = resolve(ConvertRequest.model_validate_json(_REQUEST)).echo()  # the default conventions
+_ONE_QUATERNION = {"rotation": {"quaternion": {"w": 1.0, "x": 0.0, "y": 0.0, "z": 0.0}},
+                   "conventions": _ECHO}  # fmt: skip
 
 
 @no_ops.post("/convert", include_in_schema=False)
+@serving(inline_max_bytes=16 * 1024, binary=QUATERNIONS)
 def no_op_convert(body: ConvertRequest) -> Any:
-    """/v1/convert's request parsed and checked as /v1/convert's is; a constant answer."""
+    """/v1/convert's request parsed and checked as /v1/convert's is; a constant answer of the
+    same size as /v1/convert's for one quaternion."""
     return _ONE_QUATERNION
 
 
@@ -86,8 +93,8 @@ def no_op_convert(body: ConvertRequest) -> Any:
 @serving(binary=POINTS)
 def no_op_rotate(body: RotateRequest) -> Any:
     """/v1/rotate's request (a binary body too) parsed as /v1/rotate's is; the points answered
-    as they came."""
-    return {"points": np.asarray(body.points), "conventions": {}}
+    as they came, with the conventions' header of the same size."""
+    return {"points": np.asarray(body.points), "conventions": _ECHO}
 
 
 def with_no_ops() -> FastAPI:

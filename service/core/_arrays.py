@@ -19,11 +19,14 @@ TINY = float(np.finfo(np.float64).tiny)
 
 
 def all_finite(a: Array) -> bool:
-    """Whether every value of ``a`` is finite. The sum of the squares (BLAS, which raises no
-    floating-point warnings) is NaN or infinite when a value is; only when finite values
-    overflow it (magnitudes past ~1e154) are they looked at one by one. For 1,000 points half
-    the time of ``np.isfinite(a).all()``, with no temporary mask."""
-    return math.isfinite(np.vdot(a, a)) or bool(np.isfinite(a).all())
+    """Whether every value of ``a`` is finite. The sum of the squares is NaN or infinite when
+    a value is; only when finite values overflow it (magnitudes past ~1e154) are they looked at
+    one by one. ``np.vdot`` because it raises no floating-point warnings (``np.dot`` and sums
+    do, and warnings are errors under the tests), on the values in memory order (a view for C-
+    and Fortran-ordered arrays, where vdot's own flattening copies the latter). For 1,000 points
+    half the time of ``np.isfinite(a).all()``, with no temporary mask."""
+    flat = np.ravel(a, order="K")
+    return math.isfinite(np.vdot(flat, flat)) or bool(np.isfinite(a).all())
 
 
 def as_array(x: Any, trailing: tuple[int, ...], name: str) -> Array:
