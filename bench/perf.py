@@ -300,15 +300,10 @@ def no_op_loads(points: np.ndarray) -> list[Load]:
         convert,
         loads["control: bare POST route echoing the .npy"],
         Load("no-op rotate (parses, answers the points)",
-             with_path(rotate.path, "/bench/no-op/rotate"), rotate.body, rotate.content_type,
-             rotate.accept),
+             "/bench/no-op/rotate" + rotate.path[rotate.path.index("?"):], rotate.body,
+             rotate.content_type, rotate.accept),
         rotate,
     ]  # fmt: skip
-
-
-def with_path(path: str, new: str) -> str:
-    """``path`` with its query kept and its path replaced by ``new``."""
-    return new + path[path.index("?") :]
 
 
 def wrk_table(
